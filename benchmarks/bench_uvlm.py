@@ -7,8 +7,10 @@ U = 100 m/s, rho = 1.02 kg/m^3, alpha = 1 deg), rigid, prescribed wake. Columns:
 * per step: wall time of one UVLM step for wakes of 5, 10, 20 and 40 chords;
 * SHARPy (PyPI ``ic-sharpy``, in its own virtual environment, path in ``SHARPY_PYTHON`` or
   ``/tmp/sharpy-venv/bin/python``): its Goland template (same discretisation and time step) run by
-  ``DynamicCoupled`` with the structure prescribed at rest and one FSI pass per step (StepUvlm,
-  2 cores); time per step from its time loop alone (loaders and set-up excluded).
+  ``DynamicCoupled`` with one FSI pass per step (one StepUvlm solve on 2 cores and one solve of its
+  nonlinear beam, ``NonLinearDynamicPrescribedStep``, without sub-iterations); time per step from its
+  time loop alone (loaders and set-up excluded). The coupled steps sub-iterated to a tolerance, on
+  both sides, are ``bench_fom_coupled.py``.
 
 Run: ``python benchmarks/bench_uvlm.py [--wakes 5 10 20 40] [--sharpy-wakes 10] [--sharpy-steps 8]``.
 Prints markdown. SHARPy needs the system's liblapack3 and libgfortran5 and Mayavi (``tvtk``) in its

@@ -26,11 +26,10 @@ use nalgebra::{Matrix3, Vector3};
 
 use super::beam::{local_frame, Beam};
 use super::rotation::{exp_minus_identity_taylor, log_taylor};
-use super::taylor::{cross, dot, dot_const, normalise, Taylor2, Vec3T};
+use super::taylor::{cross, dot, dot_const, normalise, Dual, Taylor1, Taylor2, Vec3T};
 
 /// Number of variables of the element energy: u₂ − u₁, ψ₁, ψ₂.
 const NV: usize = 9;
-type T9 = Taylor2<NV>;
 
 /// Element energy V, internal force ∂V/∂u_e (12) and tangent ∂²V/∂u_e² (12 x 12, row-major)
 /// over the element DOFs (u₁, ψ₁, u₂, ψ₂).
@@ -93,40 +92,64 @@ impl CorotationalBeam {
     /// V, f and K at the element displacements `u` = (u₁, ψ₁, u₂, ψ₂). Fails when a local end
     /// rotation reaches 90° (the element is then far too coarse for its deformation).
     pub fn state(&self, u: &[f64; 12]) -> Result<ElementState, String> {
-        let du: Vec3T<NV> = std::array::from_fn(|i| T9::variable(u[6 + i] - u[i], i));
-        let psi1: Vec3T<NV> = std::array::from_fn(|i| T9::variable(u[3 + i], 3 + i));
-        let psi2: Vec3T<NV> = std::array::from_fn(|i| T9::variable(u[9 + i], 6 + i));
+        let v: Taylor2<NV> = self.energy(u)?;
+        let mut out = ElementState { energy: v.v, force: [0.0; 12], tangent: [[0.0; 12]; 12] };
+        for a in 0..12 {
+            let (i, si) = variable_of(a);
+            out.force[a] = si * v.g[i];
+            for b in 0..12 {
+                let (j, sj) = variable_of(b);
+                out.tangent[a][b] = si * sj * v.hessian(i, j);
+            }
+        }
+        Ok(out)
+    }
+
+    /// V and f alone (first-order numbers, no tangent), as [`Self::state`] gives them.
+    pub fn force(&self, u: &[f64; 12]) -> Result<(f64, [f64; 12]), String> {
+        let v: Taylor1<NV> = self.energy(u)?;
+        Ok((v.v, std::array::from_fn(|a| {
+            let (i, si) = variable_of(a);
+            si * v.g[i]
+        })))
+    }
+
+    /// The strain energy V in numbers carrying its derivatives with respect to (u₂ − u₁, ψ₁, ψ₂).
+    fn energy<T: Dual>(&self, u: &[f64; 12]) -> Result<T, String> {
+        let du: Vec3T<T> = std::array::from_fn(|i| T::variable(u[6 + i] - u[i], i));
+        let psi1: Vec3T<T> = std::array::from_fn(|i| T::variable(u[3 + i], 3 + i));
+        let psi2: Vec3T<T> = std::array::from_fn(|i| T::variable(u[9 + i], 6 + i));
         let (w1, w2) = (exp_minus_identity_taylor(&psi1), exp_minus_identity_taylor(&psi2));
-        let apply = |w: &[[T9; 3]; 3], v: &[f64; 3]| -> Vec3T<NV> {
+        let apply = |w: &[[T; 3]; 3], v: &[f64; 3]| -> Vec3T<T> {
             std::array::from_fn(|i| w[i][0] * v[0] + w[i][1] * v[1] + w[i][2] * v[2])
         };
         // Current chord of the elastic axis X₂₁ + d, d = Δu + (R₂ − R₁) s; the stretch
         // l − l₀ = (2 X₂₁·d + d·d) / (l + l₀) without the cancellation of l − l₀.
         let (s1, s2) = (apply(&w1, &self.offset), apply(&w2, &self.offset));
-        let d: Vec3T<NV> = std::array::from_fn(|i| du[i] + (s2[i] - s1[i]));
+        let d: Vec3T<T> = std::array::from_fn(|i| du[i] + (s2[i] - s1[i]));
         let growth = dot_const(&d, &self.chord).scale(2.0) + dot(&d, &d);
         let length = (growth + self.l0 * self.l0).sqrt();
         let stretch = growth / (length + self.l0);
-        let chord: Vec3T<NV> = std::array::from_fn(|i| d[i] + self.chord[i]);
+        let chord: Vec3T<T> = std::array::from_fn(|i| d[i] + self.chord[i]);
         let e1 = normalise(&chord);
         let column = |b: usize| [self.axes[(0, b)], self.axes[(1, b)], self.axes[(2, b)]];
         // Nodal triads t_ib = R_i e_b⁰ = e_b⁰ + (R_i − I) e_b⁰.
-        let triad = |w: &[[T9; 3]; 3], b: usize| -> Vec3T<NV> {
+        let triad = |w: &[[T; 3]; 3], b: usize| -> Vec3T<T> {
             let e = column(b);
             let moved = apply(w, &e);
             std::array::from_fn(|i| moved[i] + e[i])
         };
-        let triad1: [Vec3T<NV>; 3] = std::array::from_fn(|b| triad(&w1, b));
-        let triad2: [Vec3T<NV>; 3] = std::array::from_fn(|b| triad(&w2, b));
-        let q: Vec3T<NV> = std::array::from_fn(|i| (triad1[1][i] + triad2[1][i]).scale(0.5));
+        let triad1: [Vec3T<T>; 3] = std::array::from_fn(|b| triad(&w1, b));
+        let triad2: [Vec3T<T>; 3] = std::array::from_fn(|b| triad(&w2, b));
+        let q: Vec3T<T> = std::array::from_fn(|i| (triad1[1][i] + triad2[1][i]).scale(0.5));
         let e3 = normalise(&cross(&e1, &q));
         let e2 = cross(&e3, &e1);
         let frame = [e1, e2, e3];
-        let mut theta = [[T9::constant(0.0); 3]; 2];
+        let mut theta = [[T::constant(0.0); 3]; 2];
         for (node, triad) in [&triad1, &triad2].into_iter().enumerate() {
             // R̄ = R_rᵀ R_i E₀: R̄_ab = r_a · t_ib; σ = vee(R̄ − R̄ᵀ) / 2.
             let entry = |a: usize, b: usize| dot(&frame[a], &triad[b]);
-            let trace: f64 = (0..3).map(|a| entry(a, a).v).sum();
+            let trace: f64 = (0..3).map(|a| entry(a, a).value()).sum();
             if trace <= 1.0 {
                 return Err(format!("local rotation at node {} of 90 degrees or more: refine the mesh", self.nodes[node]));
             }
@@ -138,21 +161,12 @@ impl CorotationalBeam {
             theta[node] = log_taylor(&sigma);
         }
         let twist = theta[1][0] - theta[0][0];
-        let bending = |k: f64, a: T9, b: T9| (a * a + a * b + b * b).scale(2.0 * k);
+        let bending = |k: f64, a: T, b: T| (a * a + a * b + b * b).scale(2.0 * k);
         let v = (stretch * stretch).scale(0.5 * self.ea)
             + (twist * twist).scale(0.5 * self.gj)
             + bending(self.ei_y, theta[0][1], theta[1][1])
             + bending(self.ei_z, theta[0][2], theta[1][2]);
-        let mut out = ElementState { energy: v.v, force: [0.0; 12], tangent: [[0.0; 12]; 12] };
-        for a in 0..12 {
-            let (i, si) = variable_of(a);
-            out.force[a] = si * v.g[i];
-            for b in 0..12 {
-                let (j, sj) = variable_of(b);
-                out.tangent[a][b] = si * sj * v.h[i][j];
-            }
-        }
-        Ok(out)
+        Ok(v)
     }
 }
 

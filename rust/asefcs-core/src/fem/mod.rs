@@ -11,7 +11,8 @@
 //!   differentiation that gives its consistent tangent; [`rotation`]: finite rotation vectors).
 //! * [`nonlinear`]: internal force, tangent and static solution (load-stepped Newton) of the
 //!   constrained model; [`damping`]: Rayleigh and modal damping; [`dynamics`]: the
-//!   generalised-α integrator of the nonlinear structure.
+//!   generalised-α integrator of the nonlinear structure, whose Newton matrices [`skyline`]
+//!   factorises (reverse Cuthill–McKee ordering, profile LU).
 //!
 //! DOFs of node n are 6n..6n+6: translations x, y, z then rotations about x, y, z (global axes).
 
@@ -24,6 +25,7 @@ pub mod dynamics;
 pub mod elements;
 pub mod nonlinear;
 pub mod rotation;
+pub mod skyline;
 pub mod sparse;
 pub mod taylor;
 

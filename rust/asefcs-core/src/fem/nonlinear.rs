@@ -18,11 +18,12 @@
 //! moment does the virtual work mᵀ δω = (T_s(ψ)ᵀ m)ᵀ δψ, whose derivative (the load stiffness of a
 //! fixed-axis moment) is part of the tangent of the net force f_r − f_ext.
 
-use nalgebra::{DMatrix, DVector, Vector3};
+use nalgebra::{DMatrix, Vector3};
 
 use super::constraints::{reduced_system, Reduction};
 use super::corotational3d::CorotationalBeam;
 use super::rotation::moment_work;
+use super::skyline::{reverse_cuthill_mckee, Factorisation};
 use super::sparse::{Csr, Triplets};
 use super::{Model, NODE_DOFS};
 use crate::CoreError;
@@ -123,6 +124,29 @@ impl NonlinearModel {
         dq.iter().fold(0.0f64, |m, v| m.max(v.abs())) <= STALL * self.length_scale
     }
 
+    /// The block of each reduced DOF for the ordering of Newton matrices
+    /// ([`super::skyline::reverse_cuthill_mckee`]): the node of a nodal DOF, a block of its own
+    /// for a hinge rotation.
+    pub fn dof_blocks(&self) -> Vec<usize> {
+        let n_nodes = self.n_dofs() / NODE_DOFS;
+        let mut block: Vec<usize> = (0..self.n_reduced()).map(|i| n_nodes + i).collect();
+        for (dof, reduced) in self.reduction.independent.iter().enumerate() {
+            if let Some(r) = reduced {
+                block[*r] = dof / NODE_DOFS;
+            }
+        }
+        let mut seen: Vec<usize> = block.clone();
+        seen.sort_unstable();
+        seen.dedup();
+        block.iter().map(|b| seen.binary_search(b).expect("listed")).collect()
+    }
+
+    /// The reverse Cuthill–McKee ordering of the Newton matrices, from the pattern of K_r + M_r
+    /// by node blocks.
+    pub fn newton_ordering(&self) -> Vec<usize> {
+        reverse_cuthill_mckee(&self.k_r.plus_scaled(&self.m_r, 1.0), &self.dof_blocks())
+    }
+
     /// All DOFs u = T q.
     pub fn displacements(&self, q: &[f64]) -> Vec<f64> {
         self.reduction.t.mul_vec(q)
@@ -157,14 +181,21 @@ impl NonlinearModel {
         for (i, beam) in self.beams.iter().enumerate() {
             let dofs: Vec<usize> = node_dofs(beam.nodes[0]).chain(node_dofs(beam.nodes[1])).collect();
             let ue: [f64; 12] = std::array::from_fn(|a| u[dofs[a]]);
-            let state = beam.state(&ue).map_err(|e| invalid(format!("beam {i}: {e}")))?;
-            energy += state.energy;
-            for (a, &da) in dofs.iter().enumerate() {
-                f[da] += state.force[a];
-                if tangent {
+            let fail = |e: String| invalid(format!("beam {i}: {e}"));
+            if tangent {
+                let state = beam.state(&ue).map_err(fail)?;
+                energy += state.energy;
+                for (a, &da) in dofs.iter().enumerate() {
+                    f[da] += state.force[a];
                     for (b, &db) in dofs.iter().enumerate() {
                         k.push(da, db, state.tangent[a][b]);
                     }
+                }
+            } else {
+                let (e, force) = beam.force(&ue).map_err(fail)?;
+                energy += e;
+                for (a, &da) in dofs.iter().enumerate() {
+                    f[da] += force[a];
                 }
             }
         }
@@ -217,11 +248,13 @@ impl NonlinearModel {
     /// Static equilibrium f_int(q) = λ f_ext(q) for the dead nodal load `load` (all DOFs),
     /// λ = 1/steps, 2/steps, ..., 1, with full Newton iterations per step until
     /// |g| ≤ `tol` λ |Tᵀ load| or the correction is at the rounding level of q (Crisfield 1991,
-    /// §9.3). Rotation vectors are rescaled between steps.
+    /// §9.3), each solved by the profile LU of [`super::skyline`]. Rotation vectors are rescaled
+    /// between steps.
     pub fn solve_static(&self, load: &[f64], steps: usize, tol: f64, max_iterations: usize) -> Result<StaticSolution, CoreError> {
         self.check("load", load, self.n_dofs())?;
         let steps = steps.max(1);
         let scale = self.reduction.t.mul_transpose_vec(load).iter().map(|v| v * v).sum::<f64>().sqrt().max(1e-300);
+        let order = self.newton_ordering();
         let mut q = vec![0.0; self.n_reduced()];
         let mut iterations = Vec::with_capacity(steps);
         for step in 1..=steps {
@@ -236,9 +269,10 @@ impl NonlinearModel {
                     converged = Some(iteration);
                     break;
                 }
-                let dq = solve_dense(ev.tangent.as_ref().expect("tangent requested"), &ev.force)
-                    .ok_or_else(|| invalid(format!("singular tangent stiffness at load step {step} of {steps}")))?;
-                stalled = self.is_rounding_level(dq.as_slice());
+                let dq = Factorisation::new(ev.tangent.as_ref().expect("tangent requested"), &order)
+                    .ok_or_else(|| invalid(format!("singular tangent stiffness at load step {step} of {steps}")))?
+                    .solve(&ev.force);
+                stalled = self.is_rounding_level(&dq);
                 for (qi, d) in q.iter_mut().zip(dq.iter()) {
                     *qi -= d;
                 }
@@ -262,11 +296,6 @@ pub fn dense(a: &Csr) -> DMatrix<f64> {
         }
     }
     d
-}
-
-/// x = A⁻¹ b by LU with partial pivoting; `None` for a singular A.
-fn solve_dense(a: &Csr, b: &[f64]) -> Option<DVector<f64>> {
-    dense(a).lu().solve(&DVector::from_column_slice(b))
 }
 
 #[cfg(test)]

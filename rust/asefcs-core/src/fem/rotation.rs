@@ -10,7 +10,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use super::taylor::{Taylor2, Vec3T};
+use super::taylor::{Dual, Taylor2, Vec3T};
 
 /// Below this t the series are used (their truncation error is below 1e-16 there).
 const SERIES_LIMIT: f64 = 1e-2;
@@ -75,16 +75,16 @@ pub fn asinc(t: f64) -> (f64, f64, f64) {
 
 /// R(ψ) − I as a 3 x 3 array of Taylor numbers (row-major): the rotation's departure from the
 /// identity, free of the rounding of 1 + small.
-pub fn exp_minus_identity_taylor<const N: usize>(psi: &Vec3T<N>) -> [[Taylor2<N>; 3]; 3] {
+pub fn exp_minus_identity_taylor<T: Dual>(psi: &Vec3T<T>) -> [[T; 3]; 3] {
     let t = psi[0] * psi[0] + psi[1] * psi[1] + psi[2] * psi[2];
     let (a, b) = {
-        let (f, f1, f2) = sinc(t.v);
-        let (g, g1, g2) = cosc(t.v);
+        let (f, f1, f2) = sinc(t.value());
+        let (g, g1, g2) = cosc(t.value());
         (t.apply(f, f1, f2), t.apply(g, g1, g2))
     };
     // skew(ψ)² = ψψᵀ − t I
     let diag = (b * t).scale(-1.0);
-    let mut r = [[Taylor2::constant(0.0); 3]; 3];
+    let mut r = [[T::constant(0.0); 3]; 3];
     for i in 0..3 {
         for j in 0..3 {
             r[i][j] = b * (psi[i] * psi[j]);
@@ -102,9 +102,9 @@ pub fn exp_minus_identity_taylor<const N: usize>(psi: &Vec3T<N>) -> [[Taylor2<N>
 }
 
 /// The rotation vector of R (< 90°) from the skew-symmetric part: `sigma` = vee(R − Rᵀ) / 2.
-pub fn log_taylor<const N: usize>(sigma: &Vec3T<N>) -> Vec3T<N> {
+pub fn log_taylor<T: Dual>(sigma: &Vec3T<T>) -> Vec3T<T> {
     let t = sigma[0] * sigma[0] + sigma[1] * sigma[1] + sigma[2] * sigma[2];
-    let (f, f1, f2) = asinc(t.v);
+    let (f, f1, f2) = asinc(t.value());
     let g = t.apply(f, f1, f2);
     [g * sigma[0], g * sigma[1], g * sigma[2]]
 }
@@ -129,7 +129,7 @@ pub fn tangent_operator(psi: &Vector3<f64>) -> Matrix3<f64> {
 
 /// The generalised force T_s(ψ)ᵀ m of a spatial moment m and its derivative ∂(T_sᵀ m)/∂ψ.
 pub fn moment_work(psi: &Vector3<f64>, m: &Vector3<f64>) -> (Vector3<f64>, Matrix3<f64>) {
-    let p: Vec3T<3> = std::array::from_fn(|i| Taylor2::variable(psi[i], i));
+    let p: Vec3T<Taylor2<3>> = std::array::from_fn(|i| Taylor2::variable(psi[i], i));
     let t = p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
     let b = {
         let (f, f1, f2) = cosc(t.v);
@@ -194,7 +194,7 @@ mod tests {
         let r = exp(&psi);
         assert!((r.transpose() * r - Matrix3::identity()).norm() < 1e-14 && (r.determinant() - 1.0).abs() < 1e-14);
         assert!((r * psi - psi).norm() < 1e-14, "the axis is fixed");
-        let sigma: Vec3T<1> = std::array::from_fn(|i| {
+        let sigma: Vec3T<Taylor2<1>> = std::array::from_fn(|i| {
             let (a, b) = [(2, 1), (0, 2), (1, 0)][i];
             Taylor2::constant(0.5 * (r[(a, b)] - r[(b, a)]))
         });

@@ -116,6 +116,55 @@ impl Csr {
         y
     }
 
+    /// A + s B for B of the same shape (a merge of the sorted rows).
+    pub fn plus_scaled(&self, b: &Csr, s: f64) -> Csr {
+        debug_assert!(self.nrows == b.nrows && self.ncols == b.ncols);
+        let mut indptr = Vec::with_capacity(self.nrows + 1);
+        let mut indices = Vec::with_capacity(self.indices.len() + b.indices.len());
+        let mut data = Vec::with_capacity(indices.capacity());
+        indptr.push(0);
+        for r in 0..self.nrows {
+            let (mut x, mut y) = (self.row(r).peekable(), b.row(r).peekable());
+            loop {
+                let (col, value) = match (x.peek().copied(), y.peek().copied()) {
+                    (Some((i, u)), Some((j, w))) if i == j => {
+                        x.next();
+                        y.next();
+                        (i, u + s * w)
+                    }
+                    (Some((i, u)), Some((j, _))) if i < j => {
+                        x.next();
+                        (i, u)
+                    }
+                    (_, Some((j, w))) => {
+                        y.next();
+                        (j, s * w)
+                    }
+                    (Some((i, u)), None) => {
+                        x.next();
+                        (i, u)
+                    }
+                    (None, None) => break,
+                };
+                indices.push(col);
+                data.push(value);
+            }
+            indptr.push(indices.len());
+        }
+        Csr { nrows: self.nrows, ncols: self.ncols, indptr, indices, data }
+    }
+
+    /// The sparse copy of a dense matrix (its nonzero entries).
+    pub fn from_dense(a: &nalgebra::DMatrix<f64>) -> Csr {
+        let mut t = Triplets::new(a.nrows(), a.ncols());
+        for r in 0..a.nrows() {
+            for c in 0..a.ncols() {
+                t.push(r, c, a[(r, c)]);
+            }
+        }
+        t.to_csr()
+    }
+
     /// The dense row-major copy (for tests and small models).
     pub fn to_dense(&self) -> Vec<f64> {
         let mut d = vec![0.0; self.nrows * self.ncols];
@@ -164,5 +213,12 @@ mod tests {
         assert_eq!(a.data, vec![2.0, 3.0, 5.0]);
         assert_eq!(a.mul_vec(&[1.0, 10.0, 100.0]), vec![20.0, 503.0]);
         assert_eq!(a.mul_transpose_vec(&[1.0, 10.0]), vec![30.0, 2.0, 50.0]);
+        let mut u = Triplets::new(2, 3);
+        u.push(0, 1, 1.0);
+        u.push(0, 2, 1.0);
+        u.push(1, 1, 1.0);
+        let sum = a.plus_scaled(&u.to_csr(), -2.0);
+        assert_eq!(sum.to_dense(), vec![0.0, 0.0, -2.0, 3.0, -2.0, 5.0]);
+        assert_eq!(sum.indices, vec![1, 2, 0, 1, 2], "an exact cancellation keeps its entry");
     }
 }

@@ -1,0 +1,166 @@
+"""Coupled nonlinear time step on the Goland wing, asefcs against SHARPy's nonlinear time-domain solver.
+
+Issue 6, Performance: wall time per coupled time step, UVLM and geometrically nonlinear structure
+sub-iterated to a tolerance, side by side in one run on the same two cores and discretisation.
+
+* asefcs: ``examples/goland_aero.toml`` with ``[fom] dynamics = "nonlinear"`` (the corotational
+  FEM of the half span, 120 reduced DOFs, generalised-alpha with modified Newton, mirrored lattice of
+  16 chordwise x 32 spanwise panels over the full span, wake 10 chords = 160 rows), alpha = 1 deg,
+  U = 150 m/s, rho = 1.02 kg/m^3; sub-iterations to a relative change of the nodal loads of 1e-5
+  (Aitken relaxation, at most 20). Start: the static aeroelastic equilibrium (full steady wake) plus
+  1 cm in the torsion mode. Rows for the file's structural sub-steps per UVLM step and for one
+  (SHARPy's setting). Time per step from runs of 1 and ``--steps`` steps (the static start, paid
+  by both, cancels), the best of ``--repeat``.
+* SHARPy (PyPI ``ic-sharpy`` in its own virtual environment, ``SHARPY_PYTHON`` or
+  ``/tmp/sharpy-venv/bin/python``): its Goland template (``cases.templates.flying_wings.Goland``:
+  same lattice, 16 x 32 panels over the full span of the beam clamped at mid-span, wake 160 rows)
+  run by ``DynamicCoupled`` with ``NonLinearDynamicPrescribedStep`` (its geometrically nonlinear
+  beam, Newmark) and ``StepUvlm`` on 2 cores; FSI iterations to ``fsi_tolerance`` = 1e-5 on the
+  relative change of the structural displacements and velocities (its own criterion; at most 20),
+  with the template's dynamic relaxation. Start: undeformed at alpha = 1 deg (its wake is full
+  length from the first step, without circulation). Time of the ``DynamicCoupled`` time loop alone.
+
+Both columns give the sub-iterations (FSI passes) per step, so the ratio per pass is printed too.
+
+    python benchmarks/bench_fom_coupled.py [--steps 21] [--sharpy-steps 4] [--repeat 2]
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from asefcs.fom import FullOrderModel, flow_condition, load_config, run_fom
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+SPEED, RHO, ALPHA_DEG, WAKE_CHORDS, TOLERANCE, MAX_PASSES = 150.0, 1.02, 1.0, 10.0, 1e-5, 20
+
+SHARPY_DRIVER = r"""
+import contextlib, io, sys, time
+import sharpy.sharpy_main
+import sharpy.cases.templates.flying_wings as wings
+import sharpy.solvers.dynamiccoupled as dynamiccoupled
+loop = {'passes': 0}
+untimed_run = dynamiccoupled.DynamicCoupled.run
+def timed_run(self, **kwargs):
+    t0 = time.perf_counter()
+    out = untimed_run(self, **kwargs)
+    loop['seconds'] = time.perf_counter() - t0
+    return out
+dynamiccoupled.DynamicCoupled.run = timed_run
+uncounted = dynamiccoupled.DynamicCoupled.convergence
+def counted(self, *args, **kwargs):
+    loop['passes'] += 1
+    return uncounted(self, *args, **kwargs)
+dynamiccoupled.DynamicCoupled.convergence = counted
+wake, n_steps, route, speed, alpha, rho, tol, max_passes = sys.argv[1:9]
+wake, n_steps, max_passes = float(wake), int(n_steps), int(max_passes)
+ws = wings.Goland(M=16, N=32, Mstar_fact=wake, u_inf=float(speed), alpha=float(alpha), rho=float(rho), physical_time=1.0,
+                  route=route, case_name=f"goland_coupled_{n_steps}")
+ws.clean_test_files()
+ws.update_derived_params()
+ws.n_tstep = n_steps
+ws.set_default_config_dict()
+ws.generate_aero_file()
+ws.generate_fem_file()
+cfg = ws.config
+cfg['SHARPy']['flow'] = ['BeamLoader', 'AerogridLoader', 'DynamicCoupled']
+cfg['SHARPy']['write_screen'] = 'off'
+cfg['SHARPy']['write_log'] = 'off'
+cfg['AerogridLoader']['mstar'] = int(round(wake * 16))
+dyn = cfg['DynamicCoupled']
+step = dyn['aero_solver_settings']
+for key in ('horseshoe', 'n_rollup', 'rollup_dt', 'rollup_aic_refresh', 'rollup_tolerance'):
+    step.pop(key, None)
+step['num_cores'] = 2
+step['print_info'] = 'off'
+step['n_time_steps'] = n_steps
+dyn['structural_solver_settings']['num_steps'] = n_steps
+for key, value in [('n_time_steps', n_steps), ('fsi_substeps', max_passes), ('fsi_tolerance', float(tol)), ('minimum_steps', 1),
+                   ('postprocessors', []), ('postprocessors_settings', {}), ('print_info', 'off')]:
+    dyn[key] = value
+cfg.write()
+with contextlib.redirect_stdout(io.StringIO()):
+    sharpy.sharpy_main.main(['', cfg.filename])
+print(loop['seconds'] / n_steps, loop['passes'] / n_steps, dyn['structural_solver'])
+"""
+
+
+def asefcs_step(substeps: int | None, steps: int, repeat: int) -> tuple[float, float, int]:
+    """(seconds per coupled step, sub-iterations per step, structural sub-steps) of the nonlinear
+    Goland FOM: each ``run_fom`` call pays the static start once, so a step costs
+    (t(steps) − t(1)) / (steps − 1), the best of ``repeat`` pairs of runs on one model."""
+    config = dataclasses.replace(load_config(EXAMPLES / "goland_aero.toml"), dynamics="nonlinear", wake_chords=WAKE_CHORDS,
+                                 tolerance=TOLERANCE, max_iterations=MAX_PASSES)
+    if substeps is not None:
+        config = dataclasses.replace(config, structural_substeps=substeps)
+    model = FullOrderModel(config, flow_condition(config, speed=SPEED, rho=RHO, alpha=np.radians(ALPHA_DEG)))
+
+    def timed(n: int):
+        t0 = time.perf_counter()
+        run = run_fom(model, t_end=n * model.dt, ic_mode=2, ic_amplitude=0.01)
+        return time.perf_counter() - t0, run
+
+    best = (np.inf, 0.0)
+    for _ in range(repeat):
+        (one, _), (many, run) = timed(1), timed(steps)
+        per = (many - one) / (steps - 1)
+        if per < best[0]:
+            best = (per, float(np.mean(run.series["iterations"][1:])))
+    return best[0], best[1], config.structural_substeps
+
+
+def sharpy_step(python: str, steps: int) -> tuple[float, float, str]:
+    """(seconds per step of the ``DynamicCoupled`` time loop, FSI passes per step, its structural
+    solver) from one SHARPy run of ``steps`` steps in its own interpreter."""
+    with tempfile.TemporaryDirectory() as route:
+        driver = Path(route) / "driver.py"
+        driver.write_text(SHARPY_DRIVER)
+        out = subprocess.run(
+            [python, str(driver), str(WAKE_CHORDS), str(steps), route, str(SPEED), str(ALPHA_DEG), str(RHO), str(TOLERANCE),
+             str(MAX_PASSES)],
+            capture_output=True, text=True, check=True, cwd=route,
+        )
+    seconds, passes, solver = out.stdout.strip().splitlines()[-1].split()
+    return float(seconds), float(passes), solver
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", type=int, default=21, help="asefcs coupled steps per timed run (at least 2)")
+    parser.add_argument("--sharpy-steps", type=int, default=4, help="SHARPy time steps (one run)")
+    parser.add_argument("--repeat", type=int, default=2, help="asefcs runs (best taken)")
+    args = parser.parse_args(argv)
+    python = os.environ.get("SHARPY_PYTHON", "/tmp/sharpy-venv/bin/python")
+    rows = []
+    for substeps in (None, 1):
+        wall, passes, n = asefcs_step(substeps, args.steps, args.repeat)
+        rows.append((f"asefcs, nonlinear FEM, {n} structural step{'s' if n > 1 else ''} per UVLM step", wall, passes))
+    if Path(python).exists():
+        seconds, passes, solver = sharpy_step(python, args.sharpy_steps)
+        peer = (f"SHARPy DynamicCoupled ({solver} + StepUvlm, 2 cores)", seconds, passes)
+    else:
+        peer = (f"SHARPy: not measured ({python} missing)", float("nan"), float("nan"))
+    print(f"Goland wing, 16 x 32 panels, wake {WAKE_CHORDS:g} chords (160 rows), U = {SPEED:g} m/s, alpha = {ALPHA_DEG:g} deg, "
+          f"rho = {RHO} kg/m^3; sub-iteration tolerance {TOLERANCE:g} (asefcs: nodal loads; SHARPy: q and q-dot), at most "
+          f"{MAX_PASSES}; asefcs best of {args.repeat} x {args.steps} steps (static start subtracted), "
+          f"SHARPy one run of {args.sharpy_steps} steps ({os.cpu_count()} CPUs).\n")
+    print("| solver | ms/step | sub-iterations/step | ms/sub-iteration | SHARPy / this, per step | per sub-iteration |")
+    print("|---|---:|---:|---:|---:|---:|")
+    for name, wall, passes in [*rows, peer]:
+        per_step = f"{peer[1] / wall:.1f}x" if np.isfinite(peer[1]) else ""
+        per_pass = f"{(peer[1] / peer[2]) / (wall / passes):.1f}x" if np.isfinite(peer[1]) else ""
+        print(f"| {name} | {1e3 * wall:.1f} | {passes:.2f} | {1e3 * wall / passes:.1f} | {per_step} | {per_pass} |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
