@@ -10,11 +10,12 @@
 3. Time domain: the ROM (exact ZOH at the FOM's step) against the nonlinear FOM (asefcs.fom.run_fom) from a
    deflection in mode ``--ic-mode`` 4 of ``--ic-amplitude`` 0.01 m (the largest nodal translation; the ROM starts
    from the same modal coordinates, FullOrderModel.mode_state, with its fluid steady there, as the FOM's UVLM),
-   ``--t-end`` 5 s: correlation of the nose lateral acceleration, over the whole run and per second.
-   ``--refine K`` repeats it on the lattice with K times the chordwise panels (time step / ~K by the convection
-   rule), to separate the FOM's time-step error from the ROM's.
+   ``--t-end`` 5 s: correlation of the nose lateral acceleration, over the whole run and per second, for each
+   ``--substeps`` n (the FOM's ``[fom] structural_substeps``: structural steps per UVLM step; default 1 and the
+   file's, before and after sub-cycling). ``--refine K`` repeats it, at the file's sub-steps, on the lattice with
+   K times the chordwise panels (time step / ~K by the convection rule).
 
-    python benchmarks/validate_fighter_rom.py [--refine 2]
+    python benchmarks/validate_fighter_rom.py [--substeps 1 2 4 8] [--refine 2]
 """
 
 from __future__ import annotations
@@ -33,8 +34,10 @@ CONFIG = Path(__file__).resolve().parents[1] / "examples" / "fighter_aero.toml"
 FLOW = dict(mach=0.7, altitude=3048.0)
 
 
-def fighter(modes: int, refine: int = 1) -> FullOrderModel:
+def fighter(modes: int, refine: int = 1, substeps: int | None = None) -> FullOrderModel:
     config = dataclasses.replace(load_config(CONFIG), modes=modes)
+    if substeps is not None:
+        config = dataclasses.replace(config, structural_substeps=substeps)
     if refine > 1:
         surfaces = tuple(dataclasses.replace(s, wing=dataclasses.replace(s.wing, n_chord=refine * s.wing.n_chord))
                          for s in config.surfaces)
@@ -48,8 +51,10 @@ def build(model: FullOrderModel, fluid_states: int):
     return result, time.perf_counter() - t0
 
 
-def time_domain(result, mode: int, amplitude: float, t_end: float) -> tuple[float, list[float], float]:
-    model = result.model
+def time_domain(result, mode: int, amplitude: float, t_end: float, model: FullOrderModel | None = None
+                ) -> tuple[float, list[float], float]:
+    """The ROM of ``result`` against ``model`` (default: the FOM it was built from)."""
+    model = result.model if model is None else model
     system = result.rom.at_speed(result.linear.speed, result.linear.rho)
     t0 = time.perf_counter()
     run = run_fom(model, t_end=t_end, ic_mode=mode, ic_amplitude=amplitude)
@@ -70,6 +75,7 @@ def main() -> None:
     parser.add_argument("--ic-amplitude", type=float, default=0.01, help="largest nodal translation, m")
     parser.add_argument("--t-end", type=float, default=5.0)
     parser.add_argument("--refine", type=int, default=1, help="also run the lattice with this many times the chordwise panels")
+    parser.add_argument("--substeps", type=int, nargs="+", help="structural sub-steps of the FOM runs (default: 1 and the file's)")
     args = parser.parse_args()
 
     model = fighter(args.modes)
@@ -105,14 +111,18 @@ def main() -> None:
         print(f"| {name} | {e.imag / (2 * np.pi):.4f} | {ze:.5f} | {s.imag / (2 * np.pi):.4f} | {zs:.5f} | "
               f"{100 * abs(e.imag / s.imag - 1):.4f} % | {abs(ze - zs):.2e} |")
 
-    print(f"\n| time domain: mode {args.ic_mode}, {args.ic_amplitude} m, {args.t_end} s | dt (ms) | FOM wall (s) | "
-          "nose.ay correlation | per second |")
-    print("|---|---:|---:|---:|---|")
-    cases = [(1, result)] + ([(args.refine, build(fighter(args.modes, args.refine), args.fluid_states)[0])] if args.refine > 1 else [])
-    for refine, res in cases:
-        corr, windows, fom_wall = time_domain(res, args.ic_mode, args.ic_amplitude, args.t_end)
-        label = "reference lattice" if refine == 1 else f"{refine} x chordwise panels"
-        print(f"| {label} | {1e3 * res.model.dt:.3f} | {fom_wall:.1f} | {corr:.4f} | {', '.join(f'{w:.4f}' for w in windows)} |")
+    print(f"\n| time domain: mode {args.ic_mode}, {args.ic_amplitude} m, {args.t_end} s | structural sub-steps | dt (ms) | "
+          "FOM wall (s) | nose.ay correlation | per second |")
+    print("|---|---:|---:|---:|---:|---|")
+    default = model.config.structural_substeps
+    cases = [("reference lattice", result, fighter(args.modes, substeps=n)) for n in (args.substeps or sorted({1, default}))]
+    if args.refine > 1:
+        cases.append((f"{args.refine} x chordwise panels", build(fighter(args.modes, args.refine), args.fluid_states)[0], None))
+    for label, res, fom in cases:
+        corr, windows, fom_wall = time_domain(res, args.ic_mode, args.ic_amplitude, args.t_end, fom)
+        ran = res.model if fom is None else fom
+        print(f"| {label} | {ran.config.structural_substeps} | {1e3 * ran.dt:.3f} | {fom_wall:.1f} | {corr:.5f} | "
+              f"{', '.join(f'{w:.5f}' for w in windows)} |", flush=True)
 
 
 if __name__ == "__main__":

@@ -74,3 +74,9 @@ def test_cli_prints_one_line_and_exits_2(tmp_path, capsys):
 def test_unknown_structural_dynamics(tmp_path):
     message = _error(small_goland(tmp_path, dynamics="corotational"))
     assert "expected one of modal, nonlinear, got 'corotational'" in message and "fom.dynamics" in message
+
+
+@pytest.mark.parametrize("value", [0, 2.5, "4"])
+def test_structural_substeps_must_be_a_positive_integer(tmp_path, value):
+    message = _error(small_goland(tmp_path, structural_substeps=value))
+    assert "expected an integer >= 1" in message and "fom.structural_substeps" in message

@@ -3,10 +3,13 @@ modal and on the geometrically nonlinear structure (``[fom] dynamics``)."""
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
 from asefcs.cli import main
+from asefcs.errors import ConfigError
 from asefcs.fom import FcsLink, FomDivergedError, FullOrderModel, design_fcs, flow_condition, load_config, read_run, run_fom
 from asefcs.fom.checkpoint import checkpoint_path
 
@@ -68,6 +71,16 @@ def test_resume_continues_bitwise_identically(goland, tmp_path):
     a, b = read_run(whole), read_run(cut)
     for key in ("t", "sensors", "modal_d", "modal_v", "lift", "iterations", "residual", "lattice_t", "lattice_zeta"):
         assert np.array_equal(a[key], b[key]), key
+
+
+def test_resume_with_other_structural_substeps_is_refused(tmp_path):
+    config = load_config(small_goland(tmp_path))
+    model = FullOrderModel(config, flow_condition(config))
+    out = tmp_path / "run.h5"
+    run_fom(model, t_end=4 * model.dt, ic_mode=1, ic_amplitude=0.05, out=out, checkpoint_every=2)
+    other = FullOrderModel(dataclasses.replace(config, structural_substeps=config.structural_substeps + 1), flow_condition(config))
+    with pytest.raises(ConfigError, match="belongs to another model"):
+        run_fom(other, t_end=8 * model.dt, ic_mode=1, ic_amplitude=0.05, out=out, checkpoint_every=2, resume=True)
 
 
 def test_runaway_stops_the_run_and_names_the_checkpoint(tmp_path):

@@ -4,7 +4,8 @@ Reference: the fighter's full-order linear model (asefcs.rombuild.fidelity: 152 
 FOM's discrete UVLM at z = e^{sΔt}) and its nonlinear FOM (asefcs.fom.run_fom). Measured with 9 modes and
 42 balanced-POD states (benchmarks/validate_fighter_rom.py): sensor responses 0.73 % (limit 2 %, channel
 peak-relative), eigenvalues 3.4e-5 in frequency (limit 1 %) and 3.8e-5 in damping ratio (limit 0.003),
-nose lateral acceleration from a mode-4 deflection against the FOM: correlation 0.998 over the first second.
+nose lateral acceleration from a mode-4 deflection against the FOM: correlation 0.99999 over the first second,
+0.9999 over 5 s (the FOM's structure sub-cycled 4 times per UVLM step).
 """
 
 import numpy as np
@@ -53,14 +54,22 @@ def test_fighter_eigenvalues_and_responses_match_the_full_order_linear_model(fig
 
 
 def test_fighter_free_response_follows_the_nonlinear_fom(fighter):
+    """Nose lateral acceleration from 1 cm in mode 4, 2 s, the FOM at its default 4 structural sub-steps per UVLM
+    step. Measured (benchmarks/validate_fighter_rom.py): correlation 0.99999 in the first second, 0.99998 in the
+    second; the FOM with one structural step per UVLM step (its generalised-alpha period error at
+    omega dt = 0.16 for the 12 Hz modes) gave 0.9982 and 0.9923, two sub-steps 0.9999 and 0.9995."""
     result, system = fighter
     model = result.model
-    run = run_fom(model, t_end=1.0, ic_mode=4, ic_amplitude=0.01)
-    n = run.series["sensors"].shape[0]
+    assert model.config.structural_substeps == 4
+    run = run_fom(model, t_end=2.0, ic_mode=4, ic_amplitude=0.01)
+    fom_ay = run.signal("nose.ay")
+    n = fom_ay.size
     _, y = fidelity.free_response(system, model.mode_state(4, 0.01), model.dt, n)
     rom_ay = y[:, result.rom.output_names.index("nose.ay")]
-    assert fidelity.correlation(run.signal("nose.ay"), rom_ay) > 0.99
-    assert abs(np.std(rom_ay) / np.std(run.signal("nose.ay")) - 1.0) < 0.02
+    second = slice(n // 2, n)
+    assert fidelity.correlation(fom_ay, rom_ay) > 0.9999
+    assert fidelity.correlation(fom_ay[second], rom_ay[second]) > 0.9999
+    assert abs(np.std(rom_ay) / np.std(fom_ay) - 1.0) < 0.005
 
 
 def test_adjoint_snapshots_match_the_dense_adjoint_wake_system(fighter):

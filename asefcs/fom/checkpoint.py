@@ -7,7 +7,8 @@ the sample counters, and the replay record of every step so far (the kernel stat
 the modal structure's accepted d, v; the nonlinear structure's final load guess and hinge
 moments). The UVLM's wake and circulation history are rebuilt on resume by replaying those steps
 through the lattice (one UVLM solve per past step, no sub-iterations; the nonlinear structure redoes
-its Newton step from the recorded load, as its integrator is set only with the acceleration of the
+its Newton steps, all ``structural_substeps`` of them, from the recorded load and the replayed load at
+the step's start, as its integrator is set only with the acceleration of the
 equation of motion, not the method's own variable): the kernels offer no state export, and the
 replay reproduces their state bitwise (the nonlinear kernel checks it against the saved
 coordinates). ``fingerprint`` guards against resuming with another model or flow.

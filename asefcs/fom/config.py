@@ -12,6 +12,7 @@ tables) and adds the lifting surfaces of the vortex lattice and how the structur
     rho_inf = 0.9                   # generalised-alpha spectral radius (default 0.9)
     tolerance = 1e-5                # sub-iteration tolerance on the modal aerodynamic force
     max_iterations = 20             # sub-iterations per step
+    structural_substeps = 4         # structural steps per UVLM step (loads interpolated linearly across it)
     wake_chords = 10                # wake length in reference chords (>= 1)
 
     [flow]                          # defaults of the CLI's --speed/--rho/--mach/--altitude/--alpha
@@ -56,7 +57,7 @@ from ..uvlm import SPACINGS, ControlSurface, Wing
 
 DYNAMICS = ("modal", "nonlinear")
 FOM_KEYS = {"structure": True, "dynamics": False, "modes": False, "damping": False, "rho_inf": False, "tolerance": False,
-            "max_iterations": False, "wake_chords": False}
+            "max_iterations": False, "structural_substeps": False, "wake_chords": False}
 FLOW_KEYS = ("speed", "rho", "mach", "altitude", "alpha")
 SURFACE_KEYS = {"name": True, "root_leading_edge": True, "semi_span": True, "root_chord": True, "tip_chord": False,
                 "sweep_le": False, "dihedral": False, "n_chord": True, "n_span": True, "chord_spacing": False,
@@ -87,6 +88,7 @@ class FomConfig:
     rho_inf: float = 0.9
     tolerance: float = 1e-5
     max_iterations: int = 20
+    structural_substeps: int = 4
     wake_chords: float = 10.0
     flow: dict = field(default_factory=dict)
 
@@ -143,6 +145,8 @@ def parse_config(doc: dict, *, source: str = "<fom>", base: Path = Path(".")) ->
         "rho_inf": float(_number(head.get("rho_inf", 0.9), source, "fom.rho_inf", minimum=0.0)),
         "tolerance": float(_number(head.get("tolerance", 1e-5), source, "fom.tolerance", minimum=1e-15)),
         "max_iterations": _number(head.get("max_iterations", 20), source, "fom.max_iterations", minimum=1, integer=True),
+        "structural_substeps": _number(head.get("structural_substeps", 4), source, "fom.structural_substeps", minimum=1,
+                                       integer=True),
         "wake_chords": float(_number(head.get("wake_chords", 10.0), source, "fom.wake_chords")),
     }
     if options["rho_inf"] > 1.0:

@@ -132,7 +132,8 @@ class FullOrderModel:
         self._hinge_rows = np.asarray((input_map(self.structure) @ T).todense())
         surfaces, nodes = [s.wing.spec() for s in config.surfaces], self.structure.positions[self.carrier_nodes]
         flow_args = (config.rho_inf, flow.u_inf, flow.rho, flow.mach, 1e-4 * self.lattice.reference_chord, self.moment_point, self.dt,
-                     config.wake_chords * self.lattice.reference_chord, config.tolerance, config.max_iterations)
+                     config.wake_chords * self.lattice.reference_chord, config.tolerance, config.max_iterations,
+                     config.structural_substeps)
         try:
             if self.nonlinear:
                 projection = np.ascontiguousarray((self.modes.matrices.M_r @ self.modes.X_r).T)

@@ -84,7 +84,8 @@ def _references(references, n_r: int) -> Callable[[float], np.ndarray]:
 def _fingerprint(model: FullOrderModel, fcs: FcsLink | None, ic: tuple) -> str:
     f = model.flow
     key = {"config": str(Path(model.config.source).resolve()), "flow": [f.speed, f.alpha, f.rho, f.mach], "dt": model.dt,
-           "modes": model.n_modes, "dynamics": model.config.dynamics, "fcs": None if fcs is None else [fcs.name, fcs.sensors, fcs.surfaces, fcs.dt], "ic": list(ic)}
+           "modes": model.n_modes, "dynamics": model.config.dynamics,
+           "structural_substeps": model.config.structural_substeps, "fcs": None if fcs is None else [fcs.name, fcs.sensors, fcs.surfaces, fcs.dt], "ic": list(ic)}
     return hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()
 
 

@@ -129,7 +129,8 @@ fn state_dict<'py>(py: Python<'py>, f: &Fom) -> PyResult<Bound<'py, PyDict>> {
 impl PyFom {
     /// FomKernel(surfaces, nodes (n, 3), carrier, mirror, shapes (6n, m), sensor_map (6 n_s, m),
     /// hinge_map (m, n_i), omega, damping, rho_inf, u_inf, rho, mach, core_radius, moment_point,
-    /// dt, wake_length, tolerance, max_iterations): the FOM on the modal structure.
+    /// dt, wake_length, tolerance, max_iterations, structural_substeps): the FOM on the modal
+    /// structure.
     #[new]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -152,10 +153,12 @@ impl PyFom {
         wake_length: f64,
         tolerance: f64,
         max_iterations: usize,
+        structural_substeps: usize,
     ) -> PyResult<Self> {
         let (_, n_inputs, hinge) = flat(&hinge_map);
         let modal = ModalStructure::new(vec1(&omega), vec1(&damping), rho_inf).map_err(core_err)?;
-        let structure = FomStructure::Modal(Box::new(ModalFom::new(modal, flat(&shapes).2, flat(&sensor_map).2, hinge, n_inputs)));
+        let side = ModalFom::new(modal, flat(&shapes).2, flat(&sensor_map).2, hinge, n_inputs, structural_substeps);
+        let structure = FomStructure::Modal(Box::new(side));
         let flow = FlowOptions { u_inf, rho, mach, core_radius, moment_point };
         build(surfaces, nodes, carrier, mirror, structure, flow, dt, wake_length, tolerance, max_iterations)
     }
@@ -164,10 +167,10 @@ impl PyFom {
     /// `kernel_arrays`), carriers (model node of each carrying node), sensor_rows (6 n_s, n_r) = TₛT,
     /// hinge_loads (n_dofs, n_i) = Tᵢᵀ, projection (n_m, n_r) = X_rᵀ M_r, damping (n_r, n_r) or None,
     /// rho_inf, u_inf, rho, mach, core_radius, moment_point, dt, wake_length, tolerance,
-    /// max_iterations): the FOM on the geometrically nonlinear structure.
+    /// max_iterations, structural_substeps): the FOM on the geometrically nonlinear structure.
     #[staticmethod]
     #[allow(clippy::too_many_arguments)]
-    #[pyo3(signature = (surfaces, nodes, carrier, mirror, arrays, carriers, sensor_rows, hinge_loads, projection, damping, rho_inf, u_inf, rho, mach, core_radius, moment_point, dt, wake_length, tolerance, max_iterations))]
+    #[pyo3(signature = (surfaces, nodes, carrier, mirror, arrays, carriers, sensor_rows, hinge_loads, projection, damping, rho_inf, u_inf, rho, mach, core_radius, moment_point, dt, wake_length, tolerance, max_iterations, structural_substeps))]
     fn nonlinear(
         py: Python<'_>,
         surfaces: Vec<Bound<'_, PyDict>>,
@@ -190,6 +193,7 @@ impl PyFom {
         wake_length: f64,
         tolerance: f64,
         max_iterations: usize,
+        structural_substeps: usize,
     ) -> PyResult<Self> {
         let item = |key: &str| -> PyResult<Bound<'_, PyAny>> {
             arrays.get_item(key)?.ok_or_else(|| PyValueError::new_err(format!("arrays: missing {key:?}")))
@@ -204,6 +208,7 @@ impl PyFom {
         let (_, n_inputs, hinge_loads) = flat(&hinge_loads);
         let side = NonlinearFom::new(
             nonlinear, dt, rho_inf, damping.as_ref().map(to_dmatrix), carriers, flat(&sensor_rows).2, hinge_loads, n_inputs, flat(&projection).2,
+            structural_substeps,
         )
         .map_err(core_err)?;
         let flow = FlowOptions { u_inf, rho, mach, core_radius, moment_point };

@@ -7,7 +7,10 @@
 //! 1. predict the generalised aerodynamic force f⁰_{n+1} = 2 f_n − f_{n−1} (modal structure: the
 //!    modal force; nonlinear structure: the nodal loads of the carrying nodes);
 //! 2. advance the structure (generalised-α; on the nonlinear structure with Newton iterations)
-//!    under f^k_{n+1} and the hinge moments (XᵀTᵢᵀ H, or Tᵢᵀ H on the nodes);
+//!    under f^k_{n+1} and the hinge moments (XᵀTᵢᵀ H, or Tᵢᵀ H on the nodes), in `substeps`
+//!    structural steps of Δt/n under the force interpolated linearly from f_n to f^k_{n+1}
+//!    (structural sub-cycling: the lattice's convection rule fixes Δt, the structure's period
+//!    error falls as (Δt/n)²);
 //! 3. place the lattice on the new structural state through the coupling map and advance the
 //!    UVLM from its state at t_n (kept aside, so the step can be redone);
 //! 4. the lattice force gives g^k = Xᵀ Lᵀ f_lattice (nonlinear: Lᵀ f_lattice); stop when ‖g^k − f^k‖ ≤ tol ‖g^k‖, else
@@ -402,7 +405,7 @@ impl Fom {
             }
             let (d, v) = match &mut self.structure {
                 FomStructure::Modal(s) => s.solve(h, &self.f_aero, &guess),
-                FomStructure::Nonlinear(s) => s.solve(&guess)?,
+                FomStructure::Nonlinear(s) => s.solve(&self.f_aero, &guess)?,
             };
             if d.iter().chain(&v).any(|x| !x.is_finite()) {
                 return Err(CoreError::NonFinite { what: "fom structural state" });
@@ -463,14 +466,20 @@ impl Fom {
 
     /// Rebuild the state of an earlier run from the record of one of its steps
     /// ([`Self::replay_record`]): the UVLM advanced to that step's structural state (checkpoint
-    /// resume; the modal structure is not stepped, the nonlinear one redoes its step).
+    /// resume; the modal structure is not stepped, the nonlinear one redoes its step from the
+    /// generalised forces at its start, which the replay carries along as the run did).
     pub fn replay_step(&mut self, record: &[f64]) -> Result<(), CoreError> {
         let (d, v) = match &mut self.structure {
             FomStructure::Modal(s) => s.replay(record)?,
-            FomStructure::Nonlinear(s) => s.replay(record)?,
+            FomStructure::Nonlinear(s) => s.replay(&self.f_aero, record)?,
         };
         self.place_lattice(&d, &v);
-        self.uvlm.step(&self.zeta, &self.zeta_dot)?;
+        let loads = self.uvlm.step(&self.zeta, &self.zeta_dot)?.clone();
+        let mut f = std::mem::take(&mut self.f_next);
+        self.generalised_force(&loads, &mut f);
+        self.f_prev.copy_from_slice(&self.f_aero);
+        self.f_aero.copy_from_slice(&f);
+        self.f_next = f;
         Ok(())
     }
 

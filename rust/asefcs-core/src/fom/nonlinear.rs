@@ -11,6 +11,11 @@
 //! and TₛT q̇ (rotations) with the physical acceleration M_r q̈ = Tᵀ f − f_int(q) − C q̇ (Eq. 9–10).
 //! The modal coordinates reported with the run are the mass-orthogonal projections
 //! d = X_rᵀ M_r q of the FEM modes (X_rᵀ M_r X_r = I, Eq. 4).
+//!
+//! Structural sub-cycling: with `substeps` = n the integrator steps h = Δt/n, n steps per coupled
+//! step under the nodal loads interpolated linearly between t_n and t_{n+1} (its period error
+//! falls by n², as on the modal structure). The integrator commits its inner steps, so a coupled
+//! step that the sub-iterations redo starts again from a copy of it taken at t_n.
 
 use nalgebra::{Cholesky, DMatrix, DVector, Dyn};
 
@@ -41,6 +46,9 @@ pub struct NonlinearFom {
     load: Vec<f64>,
     accel: Vec<f64>,
     last_guess: Vec<f64>,
+    substeps: usize,
+    /// The integrator at t_n while a sub-cycled coupled step is being solved (n > 1).
+    at_step_start: Option<Box<GeneralisedAlpha>>,
 }
 
 fn rows_times(rows: &[f64], n_cols: usize, x: &[f64]) -> Vec<f64> {
@@ -48,8 +56,9 @@ fn rows_times(rows: &[f64], n_cols: usize, x: &[f64]) -> Vec<f64> {
 }
 
 impl NonlinearFom {
-    /// The structure of `model` stepped with time step `h`, spectral radius `rho_inf` and optional
-    /// reduced damping matrix; the maps as in the fields (row-major).
+    /// The structure of `model` with coupled time step `h` (`substeps` structural steps of
+    /// h/substeps in each), spectral radius `rho_inf` and optional reduced damping matrix; the maps
+    /// as in the fields (row-major).
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         model: NonlinearModel,
@@ -61,8 +70,12 @@ impl NonlinearFom {
         hinge_loads: Vec<f64>,
         n_inputs: usize,
         projection: Vec<f64>,
+        substeps: usize,
     ) -> Result<Self, CoreError> {
         let (n_r, n_dofs) = (model.n_reduced(), model.n_dofs());
+        if substeps == 0 {
+            return Err(CoreError::Invalid { what: "fom structural_substeps", reason: "expected at least 1 structural step per coupled step".into() });
+        }
         if let Some(&c) = carriers.iter().find(|&&c| 6 * c >= n_dofs) {
             return Err(invalid(format!("carrying node {c} out of range ({} nodes)", n_dofs / 6)));
         }
@@ -77,7 +90,7 @@ impl NonlinearFom {
             return Err(CoreError::NonFinite { what: "fom nonlinear maps" });
         }
         let mass = dense(&model.m_r).cholesky().ok_or_else(|| invalid("the reduced mass matrix is not positive definite (a DOF without mass)".into()))?;
-        let mut dynamics = GeneralisedAlpha::new(model, h, rho_inf, damping.clone())?;
+        let mut dynamics = GeneralisedAlpha::new(model, h / substeps as f64, rho_inf, damping.clone())?;
         dynamics.tolerance = 1e-10;
         Ok(NonlinearFom {
             dynamics,
@@ -92,6 +105,8 @@ impl NonlinearFom {
             hinge: vec![0.0; n_inputs],
             load: vec![0.0; n_dofs],
             accel: vec![0.0; n_r],
+            substeps,
+            at_step_start: None,
         })
     }
 
@@ -162,14 +177,30 @@ impl NonlinearFom {
         let load = std::mem::take(&mut self.load);
         let result = self.dynamics.set_state(0.0, q, v, &load);
         self.load = load;
+        self.at_step_start = None;
         result?;
         self.physical_acceleration(g)
     }
 
-    /// Solve the step under the nodal loads `guess` at its end (repeatable): the trial q, q̇.
-    pub fn solve(&mut self, guess: &[f64]) -> Result<(Vec<f64>, Vec<f64>), CoreError> {
-        self.assemble_load(guess);
+    /// Solve the coupled step from the nodal loads `g_now` at t_n to `guess` at its end
+    /// (repeatable): the trial q, q̇. With n sub-steps the inner steps are committed and the last
+    /// one is left as the trial; a repeat starts from the copy taken at t_n.
+    pub fn solve(&mut self, g_now: &[f64], guess: &[f64]) -> Result<(Vec<f64>, Vec<f64>), CoreError> {
         self.last_guess.copy_from_slice(guess);
+        let n = self.substeps;
+        if n > 1 {
+            match &self.at_step_start {
+                Some(start) => self.dynamics.clone_from(start),
+                None => self.at_step_start = Some(Box::new(self.dynamics.clone())),
+            }
+            for i in 1..n {
+                let s = i as f64 / n as f64;
+                let g: Vec<f64> = g_now.iter().zip(guess).map(|(a, b)| a + s * (b - a)).collect();
+                self.assemble_load(&g);
+                self.dynamics.step(&self.load)?;
+            }
+        }
+        self.assemble_load(guess);
         let s = self.dynamics.solve_step(&self.load)?;
         Ok((s.q.clone(), s.v.clone()))
     }
@@ -177,6 +208,7 @@ impl NonlinearFom {
     /// Accept the last trial step; `g` the nodal loads there (for the physical acceleration).
     pub fn accept(&mut self, g: &[f64]) -> Result<(), CoreError> {
         self.dynamics.commit()?;
+        self.at_step_start = None;
         self.physical_acceleration(g)
     }
 
@@ -185,15 +217,17 @@ impl NonlinearFom {
         self.last_guess.iter().chain(&self.hinge).copied().collect()
     }
 
-    /// Redo an accepted step from its record (see [`Self::replay_record`]): the trial q, q̇.
-    pub fn replay(&mut self, record: &[f64]) -> Result<(Vec<f64>, Vec<f64>), CoreError> {
+    /// Redo an accepted step from its record (see [`Self::replay_record`]) and the nodal loads
+    /// `g_now` at its start: the trial q, q̇.
+    pub fn replay(&mut self, g_now: &[f64], record: &[f64]) -> Result<(Vec<f64>, Vec<f64>), CoreError> {
         let n_g = 6 * self.carriers.len();
         if record.len() != n_g + self.n_inputs {
             return Err(CoreError::Shape { what: "fom replay record", expected: format!("({},)", n_g + self.n_inputs), got: format!("({},)", record.len()) });
         }
         self.set_hinge(&record[n_g..]);
-        let out = self.solve(&record[..n_g])?;
+        let out = self.solve(g_now, &record[..n_g])?;
         self.dynamics.commit()?;
+        self.at_step_start = None;
         Ok(out)
     }
 

@@ -18,9 +18,13 @@
 //!   a_{n+1−α_m} + c v_{n+1−α_f} + k d_{n+1−α_f} = f_{n+1−α_f},
 //! ```
 //!
-//! second-order accurate and unconditionally stable; ρ∞ = 1 is the trapezoidal rule. A step is a
-//! pure function of the state and the force, so the coupling can redo it as often as its
-//! sub-iterations need.
+//! second-order accurate and unconditionally stable; ρ∞ = 1 is the trapezoidal rule. Its period
+//! error, (ωh)²/12 for ρ∞ = 1, grows with the step: the coupled step of the FOM is set by the
+//! lattice's convection rule (Δt = trailing-edge panel length / U), so the structure may take
+//! `substeps` = n steps h = Δt/n per coupled step under the modal force interpolated linearly
+//! between t_n and t_{n+1} (structural sub-cycling), cutting that error by n². A coupled step is a
+//! pure function of the state and the forces at its ends, so the coupling can redo it as often as
+//! its sub-iterations need.
 
 use crate::CoreError;
 
@@ -121,6 +125,8 @@ pub struct ModalFom {
     /// XᵀTᵢᵀ: n_m rows, n_i columns, row-major.
     pub hinge_map: Vec<f64>,
     pub n_inputs: usize,
+    /// Structural steps per coupled step (≥ 1), the force interpolated linearly across it.
+    pub substeps: usize,
     state: ModalState,
     trial: ModalState,
     f_hinge: Vec<f64>,
@@ -129,14 +135,29 @@ pub struct ModalFom {
 }
 
 impl ModalFom {
-    pub fn new(modal: ModalStructure, shapes: Vec<f64>, sensor_map: Vec<f64>, hinge_map: Vec<f64>, n_inputs: usize) -> Self {
+    pub fn new(modal: ModalStructure, shapes: Vec<f64>, sensor_map: Vec<f64>, hinge_map: Vec<f64>, n_inputs: usize, substeps: usize) -> Self {
         let m = modal.n_modes();
         let zero = ModalState { d: vec![0.0; m], v: vec![0.0; m], a: vec![0.0; m] };
-        ModalFom { modal, shapes, sensor_map, hinge_map, n_inputs, state: zero.clone(), trial: zero, f_hinge: vec![0.0; m], hinge: vec![0.0; n_inputs], accel: vec![0.0; m] }
+        ModalFom {
+            modal,
+            shapes,
+            sensor_map,
+            hinge_map,
+            n_inputs,
+            substeps,
+            state: zero.clone(),
+            trial: zero,
+            f_hinge: vec![0.0; m],
+            hinge: vec![0.0; n_inputs],
+            accel: vec![0.0; m],
+        }
     }
 
     pub(crate) fn check(&self, n_nodes: usize) -> Result<(), CoreError> {
         let m = self.modal.n_modes();
+        if self.substeps == 0 {
+            return Err(CoreError::Invalid { what: "fom structural_substeps", reason: "expected at least 1 structural step per coupled step".into() });
+        }
         let shape = |what, got: usize, rows: usize, cols: usize| {
             if got != rows * cols {
                 Err(CoreError::Shape { what, expected: format!("({rows}, {cols})"), got: format!("{got} values") })
@@ -204,12 +225,32 @@ impl ModalFom {
         self.accel.copy_from_slice(&self.state.a);
     }
 
-    /// The trial step from t_n (modal force `f_now`) under the modal force `guess` at t_{n+1}.
+    /// The trial step of length `h` from t_n (modal force `f_now`) under the modal force `guess`
+    /// at t_{n+1}: `substeps` steps of h/n under the force interpolated linearly between the two
+    /// (one step of h when n = 1), the hinge moments held.
     pub fn solve(&mut self, h: f64, f_now: &[f64], guess: &[f64]) -> (Vec<f64>, Vec<f64>) {
-        let now: Vec<f64> = f_now.iter().zip(&self.f_hinge).map(|(a, b)| a + b).collect();
-        let target: Vec<f64> = guess.iter().zip(&self.f_hinge).map(|(a, b)| a + b).collect();
+        let n = self.substeps;
+        // Force at sub-step i of n (the ends exactly f_now and guess), plus the hinge moments.
+        let total = |i: usize| -> Vec<f64> {
+            let s = i as f64 / n as f64;
+            let at = |a: f64, g: f64| if i == 0 { a } else if i == n { g } else { a + s * (g - a) };
+            f_now.iter().zip(guess).zip(&self.f_hinge).map(|((&a, &g), hm)| at(a, g) + hm).collect()
+        };
         let mut trial = std::mem::take(&mut self.trial);
-        self.modal.step(h, &self.state, &now, &target, &mut trial);
+        if n == 1 {
+            self.modal.step(h, &self.state, &total(0), &total(1), &mut trial);
+        } else {
+            let mut from = self.state.clone();
+            let mut f_a = total(0);
+            for i in 1..=n {
+                let f_b = total(i);
+                self.modal.step(h / n as f64, &from, &f_a, &f_b, &mut trial);
+                if i < n {
+                    std::mem::swap(&mut from, &mut trial);
+                    f_a = f_b;
+                }
+            }
+        }
         let out = (trial.d.clone(), trial.v.clone());
         self.trial = trial;
         out

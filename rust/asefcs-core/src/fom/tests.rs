@@ -137,8 +137,42 @@ fn generalised_alpha_is_second_order_and_conserves_energy_at_unit_spectral_radiu
     assert!((x.d[0] - 3.0 / (w * w)).abs() < 1e-9);
 }
 
+#[test]
+fn sub_cycling_cuts_the_period_error_by_the_square_of_the_substeps() {
+    // One 12 Hz mode at the reference fighter's coupled step (2.02 ms, ωΔt = 0.15) for 5 s under
+    // a ramp force f = c t, which the linear interpolation across the step holds exactly; the
+    // exact solution is q = q₀ cos ωt + c (t − sin(ωt)/ω)/ω².
+    let (w, h, c, q0): (f64, f64, f64, f64) = (2.0 * std::f64::consts::PI * 12.0, 2.02e-3, 50.0, 0.01);
+    let steps = (5.0 / h).round() as usize;
+    let error = |n: usize| {
+        let modal = ModalStructure::new(vec![w], vec![0.0], 0.9).unwrap();
+        let mut s = ModalFom::new(modal, vec![0.0; 6], vec![], vec![], 0, n);
+        s.start(&[q0], &[0.0], &[0.0]);
+        let mut worst = 0.0f64;
+        for k in 0..steps {
+            let (f0, f1) = (c * k as f64 * h, c * (k + 1) as f64 * h);
+            s.solve(h, &[f0], &[f1]);
+            s.accept(&[f1]);
+            let t = (k + 1) as f64 * h;
+            let exact = q0 * (w * t).cos() + c * (t - (w * t).sin() / w) / (w * w);
+            worst = worst.max((s.state().d[0] - exact).abs());
+        }
+        worst / q0
+    };
+    let (e1, e2, e4) = (error(1), error(2), error(4));
+    // One step per coupled step: 0.7 rad of phase after 60 periods ((ωΔt)²/12 of each); 4 sub-steps, 0.05.
+    assert!(e1 > 0.6, "{e1} {e2} {e4}");
+    assert!(e1 / e2 > 3.5 && e1 / e2 < 4.5 && e2 / e4 > 3.5 && e2 / e4 < 4.5, "{e1} {e2} {e4}");
+    assert!(e4 < 0.06, "{e1} {e2} {e4}");
+}
+
 /// The plate of `plate(4, 8)` on 5 nodes with two modes: plunge-bending and torsion shapes.
 fn small_fom(speed: f64, alpha: f64, tolerance: f64, max_iterations: usize) -> Fom {
+    small_fom_substeps(speed, alpha, tolerance, max_iterations, 1)
+}
+
+/// [`small_fom`] with `substeps` structural steps per coupled step.
+fn small_fom_substeps(speed: f64, alpha: f64, tolerance: f64, max_iterations: usize, substeps: usize) -> Fom {
     let l = plate(4, 8, false);
     let map = carried(&l, 5);
     let m = 2;
@@ -150,7 +184,7 @@ fn small_fom(speed: f64, alpha: f64, tolerance: f64, max_iterations: usize) -> F
     }
     let sensor_map: Vec<f64> = shapes[6 * 4 * m..6 * 5 * m].to_vec();
     let modal = ModalStructure::new(vec![20.0, 60.0], vec![0.0, 0.0], 0.9).unwrap();
-    let structure = FomStructure::Modal(Box::new(ModalFom::new(modal, shapes, sensor_map, vec![0.0, 0.01], 1)));
+    let structure = FomStructure::Modal(Box::new(ModalFom::new(modal, shapes, sensor_map, vec![0.0, 0.01], 1, substeps)));
     let flow = FlowOptions { u_inf: [speed * alpha.cos(), 0.0, speed * alpha.sin()], rho: 1.2, mach: 0.0, core_radius: 1e-4, moment_point: [0.0; 3] };
     let dt = l.trailing_edge_panel_length() / speed;
     let uvlm = UnsteadyOptions { flow, dt, wake_length: 5.0, wake: WakeModel::Prescribed };
@@ -175,7 +209,16 @@ fn static_equilibrium_starts_a_run_that_stays_steady() {
 
 #[test]
 fn sub_iterations_converge_and_the_replay_rebuilds_the_run_bitwise() {
-    let mut fom = small_fom(30.0, 0.0, 1e-9, 30);
+    modal_sub_iterations_and_replay(1);
+}
+
+#[test]
+fn sub_cycled_modal_structure_converges_and_its_replay_rebuilds_the_run_bitwise() {
+    modal_sub_iterations_and_replay(4);
+}
+
+fn modal_sub_iterations_and_replay(substeps: usize) {
+    let mut fom = small_fom_substeps(30.0, 0.0, 1e-9, 30, substeps);
     fom.start(&[0.5, 0.0], &[0.0, 0.0], &[0.0]).unwrap();
     let mut history = vec![];
     let mut iterations = 0;
@@ -189,9 +232,9 @@ fn sub_iterations_converge_and_the_replay_rebuilds_the_run_bitwise() {
     let mut y = vec![0.0; 6];
     fom.sensors(&mut y);
     // Replay 8 steps into a fresh model, restore, and continue both for 4 steps.
-    let mut again = small_fom(30.0, 0.0, 1e-9, 30);
+    let mut again = small_fom_substeps(30.0, 0.0, 1e-9, 30, substeps);
     again.start(&[0.5, 0.0], &[0.0, 0.0], &[0.0]).unwrap();
-    let mut other = small_fom(30.0, 0.0, 1e-9, 30);
+    let mut other = small_fom_substeps(30.0, 0.0, 1e-9, 30, substeps);
     other.start(&[0.5, 0.0], &[0.0, 0.0], &[0.0]).unwrap();
     for k in 0..8 {
         other.step(&[if k > 3 { 100.0 } else { 0.0 }]).unwrap();
@@ -226,8 +269,8 @@ fn a_tighter_tolerance_changes_the_response_by_less_than_the_looser_one() {
 }
 
 /// The plate of `plate(4, 8)` carried by the 5 nodes of a corotational cantilever (the nonlinear
-/// structure), a sensor at the tip node.
-fn small_nonlinear_fom(speed: f64, alpha: f64) -> Fom {
+/// structure), a sensor at the tip node, `substeps` structural steps per coupled step.
+fn small_nonlinear_fom(speed: f64, alpha: f64, substeps: usize) -> Fom {
     use crate::fem::nonlinear::NonlinearModel;
     use crate::fem::{Beam, BeamSection, Model, Restraint};
     let l = plate(4, 8, false);
@@ -256,14 +299,23 @@ fn small_nonlinear_fom(speed: f64, alpha: f64) -> Fom {
     }
     let flow = FlowOptions { u_inf: [speed * alpha.cos(), 0.0, speed * alpha.sin()], rho: 1.2, mach: 0.0, core_radius: 1e-4, moment_point: [0.0; 3] };
     let dt = l.trailing_edge_panel_length() / speed;
-    let side = NonlinearFom::new(nonlinear, dt, 0.9, None, (0..5).collect(), sensor_rows, vec![], 0, vec![]).unwrap();
+    let side = NonlinearFom::new(nonlinear, dt, 0.9, None, (0..5).collect(), sensor_rows, vec![], 0, vec![], substeps).unwrap();
     let uvlm = UnsteadyOptions { flow, dt, wake_length: 5.0, wake: WakeModel::Prescribed };
     Fom::new(&l, map, FomStructure::Nonlinear(Box::new(side)), uvlm, CouplingOptions { tolerance: 1e-9, max_iterations: 30 }).unwrap()
 }
 
 #[test]
 fn nonlinear_structure_starts_steady_and_its_replay_rebuilds_the_run_bitwise() {
-    let mut fom = small_nonlinear_fom(30.0, 0.05);
+    nonlinear_start_and_replay(1);
+}
+
+#[test]
+fn sub_cycled_nonlinear_structure_starts_steady_and_its_replay_rebuilds_the_run_bitwise() {
+    nonlinear_start_and_replay(3);
+}
+
+fn nonlinear_start_and_replay(substeps: usize) {
+    let mut fom = small_nonlinear_fom(30.0, 0.05, substeps);
     let sol = fom.static_equilibrium(&[], false, 1e-12, 100).unwrap();
     let tip = fom.nodal_displacements()[6 * 4 + 2];
     assert!(tip > 1e-3 && sol.iterations > 2, "lift bends the plate up: tip {tip}");
@@ -276,7 +328,7 @@ fn nonlinear_structure_starts_steady_and_its_replay_rebuilds_the_run_bitwise() {
     assert!(drift < 1e-8 * tip, "the equilibrium stays put: drift {drift}");
     // From rest, undeformed, at incidence: the plate starts to move; replay 8 of 12 steps.
     let run = |steps: usize| {
-        let mut f = small_nonlinear_fom(30.0, 0.05);
+        let mut f = small_nonlinear_fom(30.0, 0.05, substeps);
         f.start(&rest, &rest, &[]).unwrap();
         let records: Vec<Vec<f64>> = (0..steps).map(|_| {
             assert!(f.step(&[]).unwrap().converged);
@@ -286,7 +338,7 @@ fn nonlinear_structure_starts_steady_and_its_replay_rebuilds_the_run_bitwise() {
     };
     let (whole, records) = run(12);
     let (part, _) = run(8);
-    let mut again = small_nonlinear_fom(30.0, 0.05);
+    let mut again = small_nonlinear_fom(30.0, 0.05, substeps);
     again.start(&rest, &rest, &[]).unwrap();
     for r in &records[..8] {
         again.replay_step(r).unwrap();
@@ -305,7 +357,7 @@ fn nonlinear_structure_starts_steady_and_its_replay_rebuilds_the_run_bitwise() {
     assert_eq!(y, y2);
     assert!(y[2].abs() > 0.0);
     // A checkpoint that does not match the replay is refused.
-    let mut wrong = small_nonlinear_fom(30.0, 0.05);
+    let mut wrong = small_nonlinear_fom(30.0, 0.05, substeps);
     wrong.start(&rest, &rest, &[]).unwrap();
     let bad = ModalState { d: state.d.iter().map(|x| x * 1.5).collect(), ..state };
     assert!(wrong.restore(bad, f, fp, &[], 0).is_err());
