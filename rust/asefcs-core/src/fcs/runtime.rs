@@ -7,7 +7,7 @@
 
 mod block;
 
-pub use block::{BlockMatrices, LinearBlock, SegmentRows};
+pub use block::{BlockMatrices, LinearBlock};
 
 use super::FcsRuntime;
 use crate::CoreError;
@@ -78,14 +78,8 @@ pub struct DiscreteFcs {
     faults: u64,
     delta_rl: Vec<f64>,
     last_u: Vec<f64>,
-    // workspace
-    s: Vec<f64>,
-    e: Vec<f64>,
-    f: Vec<f64>,
+    // workspace (the blocks keep their own outputs)
     v: Vec<f64>,
-    c: Vec<f64>,
-    delta_cmd: Vec<f64>,
-    delta: Vec<f64>,
 }
 
 fn positive(what: &'static str, v: &[f64], n: usize) -> Result<(), CoreError> {
@@ -156,13 +150,7 @@ impl DiscreteFcs {
             faults: 0,
             delta_rl: vec![0.0; n_u],
             last_u: vec![0.0; n_u],
-            s: vec![0.0; n_y],
-            e: vec![0.0; n_e],
-            f: vec![0.0; n_e],
             v: vec![0.0; n_e],
-            c: vec![0.0; n_c],
-            delta_cmd: vec![0.0; n_u],
-            delta: vec![0.0; n_u],
         })
     }
 
@@ -187,7 +175,7 @@ impl DiscreteFcs {
 
     /// Surface deflections δ (rad) of the last step: the actuator output.
     pub fn surface_deflection(&self) -> &[f64] {
-        &self.delta
+        self.act.output()
     }
 
     fn state_len(&self) -> usize {
@@ -210,36 +198,34 @@ impl FcsRuntime for DiscreteFcs {
     }
 
     fn step(&mut self, y: &[f64], r: &[f64], u: &mut [f64]) {
-        if y.iter().chain(r).any(|v| !v.is_finite()) {
+        if y.iter().any(|v| !v.is_finite()) || r.iter().any(|v| !v.is_finite()) {
             u.copy_from_slice(&self.last_u);
             self.faults += 1;
             self.k += 1;
             return;
         }
-        self.sens.step(y, &mut self.s);
-        self.output_mixer.step(&self.s, &mut self.e);
-        self.filt.step(r, &mut self.f);
-        for ((v, f), e) in self.v.iter_mut().zip(&self.f).zip(&self.e) {
+        self.sens.step(y);
+        self.output_mixer.step(self.sens.output());
+        self.filt.step(r);
+        for ((v, f), e) in self.v.iter_mut().zip(self.filt.output()).zip(self.output_mixer.output()) {
             *v = f - e;
         }
         if self.engaged() {
-            self.comp.step(&self.v, &mut self.c);
+            self.comp.step(&self.v);
         } else {
+            // output and state zero
             self.comp.reset();
-            self.c.iter_mut().for_each(|c| *c = 0.0);
         }
-        self.input_mixer.step(&self.c, &mut self.delta_cmd);
-        for i in 0..self.delta_rl.len() {
-            let s = self.position_limit[i];
-            let sat = self.delta_cmd[i].clamp(-s, s);
-            let r = self.rate_step[i];
-            self.delta_rl[i] += (sat - self.delta_rl[i]).clamp(-r, r);
+        self.input_mixer.step(self.comp.output());
+        let limits = self.position_limit.iter().zip(&self.rate_step);
+        for ((drl, &cmd), (&s, &r)) in self.delta_rl.iter_mut().zip(self.input_mixer.output()).zip(limits) {
+            *drl += (cmd.clamp(-s, s) - *drl).clamp(-r, r);
         }
-        self.act.step(&self.delta_rl, &mut self.delta);
-        for i in 0..u.len() {
-            u[i] = self.hinge_stiffness[i] * self.delta[i];
+        self.act.step(&self.delta_rl);
+        for (((ui, last), &kh), &delta) in u.iter_mut().zip(&mut self.last_u).zip(&self.hinge_stiffness).zip(self.act.output()) {
+            *ui = kh * delta;
+            *last = *ui;
         }
-        self.last_u.copy_from_slice(u);
         self.k += 1;
     }
 
@@ -250,7 +236,7 @@ impl FcsRuntime for DiscreteFcs {
         self.k = 0;
         self.mode = EngageMode::Schedule;
         self.faults = 0;
-        for v in [&mut self.delta_rl, &mut self.last_u, &mut self.delta] {
+        for v in [&mut self.delta_rl, &mut self.last_u] {
             v.iter_mut().for_each(|x| *x = 0.0);
         }
     }
@@ -280,7 +266,7 @@ impl FcsRuntime for DiscreteFcs {
             out.extend_from_slice(b.state());
         }
         out.extend_from_slice(&self.delta_rl);
-        out.extend_from_slice(&self.delta);
+        out.extend_from_slice(self.act.output());
         out.extend_from_slice(&self.last_u);
         out
     }
@@ -309,7 +295,7 @@ impl FcsRuntime for DiscreteFcs {
         }
         let n_u = self.delta_rl.len();
         self.delta_rl.copy_from_slice(&state[at..at + n_u]);
-        self.delta.copy_from_slice(&state[at + n_u..at + 2 * n_u]);
+        self.act.set_output(&state[at + n_u..at + 2 * n_u]);
         self.last_u.copy_from_slice(&state[at + 2 * n_u..at + 3 * n_u]);
         Ok(())
     }

@@ -105,3 +105,69 @@ fn bad_cases_are_refused() {
     assert!(matches!(simulate(&plant, &mut fcs, &case), Err(CoreError::Invalid { what: "sensor_rows", .. })));
     assert!(ModalPlant::new(&[2], vec![0.5], vec![1.0, 1.0], vec![1.0, 1.0], vec![0.0], 1, 1).is_err());
 }
+
+#[test]
+fn mixed_blocks_and_three_inputs_match_the_dense_plant() {
+    // Blocks 1, 2, 3 (stepped densely), 1, 2 in the caller's order; three inputs (one pair plus
+    // one more), two outputs: every region and the input loops of the internal layout.
+    let sizes = [1usize, 2, 3, 1, 2];
+    let n: usize = sizes.iter().sum();
+    let (n_u, n_y) = (3, 2);
+    let mut a_blocks = vec![];
+    let mut a_dense = DMatrix::<f64>::zeros(n, n);
+    let mut at = 0;
+    for (k, &s) in sizes.iter().enumerate() {
+        for i in 0..s {
+            for j in 0..s {
+                let v = if i == j { 0.97 - 0.01 * k as f64 } else { 0.05 * (i as f64 - j as f64) };
+                a_blocks.push(v);
+                a_dense[(at + i, at + j)] = v;
+            }
+        }
+        at += s;
+    }
+    let b: Vec<f64> = (0..n * n_u).map(|i| ((i * 7 % 11) as f64 - 5.0) * 0.01).collect();
+    let c: Vec<f64> = (0..n_y * n).map(|i| ((i * 5 % 13) as f64 - 6.0) * 0.1).collect();
+    let d = vec![0.01, 0.0, -0.02, 0.0, 0.03, 0.0];
+    let plant = ModalPlant::new(&sizes, a_blocks, b.clone(), c.clone(), d.clone(), n_u, n_y).unwrap();
+    let z0: Vec<f64> = (0..n).map(|i| 0.1 * (i as f64 + 1.0)).collect();
+    let case = ClosedLoopCase { z0: z0.clone(), n_t: 200, sensor_rows: vec![1], references: vec![] };
+    let mut fcs = three_surfaces(0.01);
+    let rec = simulate(&plant, &mut fcs, &case).unwrap();
+
+    let (bm, cm, dm) = (DMatrix::from_row_slice(n, n_u, &b), DMatrix::from_row_slice(n_y, n, &c), DMatrix::from_row_slice(n_y, n_u, &d));
+    let mut other = three_surfaces(0.01);
+    let mut x = nalgebra::DVector::from_vec(z0);
+    let mut applied = nalgebra::DVector::zeros(n_u);
+    for k in 0..case.n_t {
+        let y = &cm * &x + &dm * &applied;
+        for r in 0..n_y {
+            assert!((rec.outputs[k * n_y + r] - y[r]).abs() <= 1e-13 * (1.0 + y[r].abs()), "sample {k}, output {r}");
+        }
+        let mut u = [0.0; 3];
+        other.step(&[y[1]], &[], &mut u);
+        x = &a_dense * &x + &bm * &applied;
+        applied = nalgebra::DVector::from_row_slice(&u);
+    }
+    for (got, want) in rec.final_state.iter().zip(x.iter()) {
+        assert!((got - want).abs() <= 1e-13 * (1.0 + want.abs()));
+    }
+}
+
+/// A gain FCS on one sensor driving three surfaces, engaged at once.
+fn three_surfaces(dt: f64) -> DiscreteFcs {
+    DiscreteFcs::new(&FcsDefinition {
+        dt,
+        engage_step: None,
+        sens: BlockMatrices::gain(1, 1, vec![1.0]),
+        output_mixer: BlockMatrices::gain(1, 1, vec![1.0]),
+        filt: BlockMatrices::gain(1, 0, vec![]),
+        comp: BlockMatrices::gain(1, 1, vec![0.5]),
+        input_mixer: BlockMatrices::gain(3, 1, vec![1.0, -1.0, 0.5]),
+        act: BlockMatrices::gain(3, 3, vec![1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]),
+        hinge_stiffness: vec![1.0, 2.0, 3.0],
+        position_limit: vec![1.0, 1.0, 1.0],
+        rate_limit: vec![100.0, 100.0, 100.0],
+    })
+    .unwrap()
+}

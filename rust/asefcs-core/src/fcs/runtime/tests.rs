@@ -104,3 +104,53 @@ fn blocks_that_do_not_chain_are_refused() {
     def.rate_limit = vec![5.0, 0.0];
     assert!(matches!(DiscreteFcs::new(&def), Err(CoreError::Invalid { what: "rate_limit", .. })));
 }
+
+/// Deterministic values in [-1, 1) with about a third of them exact zeros (an LCG; no dependency).
+fn coefficients(seed: u64, n: usize) -> Vec<f64> {
+    let mut s = seed;
+    (0..n)
+        .map(|_| {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            let v = ((s >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0;
+            if (s >> 7).is_multiple_of(3) { 0.0 } else { v * 10f64.powi(((s >> 3) % 5) as i32 - 2) }
+        })
+        .collect()
+}
+
+/// Σ row_j w_j left to right from +0, the order of the Python reference (asefcs.sim._dot).
+fn row_sum(row: &[f64], w: &[f64]) -> f64 {
+    let mut acc = 0.0;
+    for (a, b) in row.iter().zip(w) {
+        acc += a * b;
+    }
+    acc
+}
+
+#[test]
+fn column_sums_equal_row_sums_bit_for_bit() {
+    // Sizes that use every register lane count (1 + n rows: 2, 4, 8, 16) and the memory path (> 16).
+    for (seed, n) in [(1u64, 0usize), (2, 1), (3, 3), (4, 6), (5, 14), (6, 15), (7, 20)] {
+        let (i, o) = (2, 1 + (n % 2));
+        let m = BlockMatrices {
+            n_states: n,
+            n_inputs: i,
+            n_outputs: o,
+            a: coefficients(seed, n * n).iter().map(|v| 0.3 * v).collect(),
+            b: coefficients(seed + 100, n * i),
+            c: coefficients(seed + 200, o * n),
+            d: coefficients(seed + 300, o * i),
+        };
+        let mut block = LinearBlock::new("test", &m).unwrap();
+        let mut x = vec![0.0; n];
+        for (k, input) in coefficients(seed + 400, 40 * i).chunks(i).enumerate() {
+            let w: Vec<f64> = x.iter().chain(input).copied().collect();
+            let row = |p: &[f64], q: &[f64], r: usize, np: usize| -> Vec<f64> { p[r * np..(r + 1) * np].iter().chain(&q[r * i..(r + 1) * i]).copied().collect() };
+            let out: Vec<f64> = (0..o).map(|r| row_sum(&row(&m.c, &m.d, r, n), &w)).collect();
+            x = (0..n).map(|r| row_sum(&row(&m.a, &m.b, r, n), &w)).collect();
+            block.step(input);
+            let bits = |v: &[f64]| v.iter().map(|f| f.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(block.output()), bits(&out), "{n} states, step {k}: output");
+            assert_eq!(bits(block.state()), bits(&x), "{n} states, step {k}: state");
+        }
+    }
+}
