@@ -4,13 +4,14 @@ modal and on the geometrically nonlinear structure (``[fom] dynamics``)."""
 from __future__ import annotations
 
 import dataclasses
+import json
 
 import numpy as np
 import pytest
 
 from asefcs.cli import main
 from asefcs.errors import ConfigError
-from asefcs.fom import FcsLink, FomDivergedError, FullOrderModel, design_fcs, flow_condition, load_config, read_run, run_fom
+from asefcs.fom import FcsLink, FomDivergedError, FullOrderModel, design_fcs, flow_condition, load_config, open_fcs, read_run, run_fom
 from asefcs.fom.checkpoint import checkpoint_path
 
 from fomcases import EXAMPLES, small_fighter, small_goland
@@ -123,6 +124,31 @@ def test_the_kernel_fcs_runtime_of_a_design_file_flies_in_the_fom(fighter):
     link = design_fcs(EXAMPLES / "oscillation_reduction.json")
     run = run_fom(fighter, t_end=8 * fighter.dt, fcs=link, ic_mode=1, ic_amplitude=0.02)
     assert np.all(np.isfinite(run.series["hinge_moment"]))
+
+
+@pytest.mark.parametrize("dynamics", DYNAMICS)
+def test_a_run_repeated_on_the_same_model_is_bitwise_the_first(dynamics, tmp_path):
+    """A run starts from a defined state: nothing of the previous run (the UVLM's kept AIC
+    factorisation, the structure's Newton matrix) leaks into the next one."""
+    config = load_config(small_fighter(tmp_path, dynamics))
+    model = FullOrderModel(config, flow_condition(config))
+    first, second = (run_fom(model, t_end=8 * model.dt, ic_mode=1, ic_amplitude=0.02) for _ in range(2))
+    np.testing.assert_array_equal(first.series["sensors"], second.series["sensors"])
+
+
+def test_the_compiled_generated_library_flies_in_the_fom_as_the_kernel_runtime_does(fighter, tmp_path):
+    """`asefcs fom --fcs LIB.so`: the generated library over its C ABI gives the same run as the kernel's runtime."""
+    from asefcs.build import build
+    from asefcs.designfile import load_design
+
+    text = json.loads((EXAMPLES / "oscillation_reduction.json").read_text())
+    design = tmp_path / "engaged.json"
+    design.write_text(json.dumps({**text, "engage_time": 0.0}))
+    built = build(load_design(design).discretise(), cache_dir=tmp_path / "fcs")
+    compiled = run_fom(fighter, t_end=8 * fighter.dt, fcs=open_fcs(built.library), ic_mode=1, ic_amplitude=0.02)
+    runtime = run_fom(fighter, t_end=8 * fighter.dt, fcs=open_fcs(design), ic_mode=1, ic_amplitude=0.02)
+    assert np.any(compiled.series["hinge_moment"] != 0.0)
+    np.testing.assert_array_equal(compiled.series["hinge_moment"], runtime.series["hinge_moment"])
 
 
 def test_cli_static_and_fom(tmp_path, capsys):

@@ -62,7 +62,7 @@ def library_fcs(path: str | Path) -> FcsLink:
         lib = _kernel.LoadedFcs(Path(path))
     except ValueError as exc:
         raise KernelError(str(exc)) from None
-    return FcsLink.from_runtime(lib, lib.sensors(), lib.surfaces(), name=Path(path).stem)
+    return FcsLink.from_runtime(lib, lib.sensors, lib.surfaces, name=Path(path).stem)
 
 
 def open_fcs(path: str | Path) -> FcsLink:

@@ -188,6 +188,7 @@ impl GeneralisedAlpha {
         self.committed = State { t, q: q.to_vec(), v: v.to_vec(), a, net_force: ev.force, strain_energy: ev.strain_energy, iterations: 0 };
         self.trial = None;
         self.step_matrix = None;
+        self.trial_refreshed = false;
         Ok(())
     }
 

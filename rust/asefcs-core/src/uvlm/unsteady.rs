@@ -199,9 +199,11 @@ impl UnsteadyUvlm {
     }
 
     /// Start from the steady solution at `zeta` (moving with `zeta_dot`): the wake is filled along
-    /// the free stream with the steady trailing-edge circulation, and ∂Γ/∂t starts at zero.
+    /// the free stream with the steady trailing-edge circulation, and ∂Γ/∂t starts at zero. The
+    /// kept AIC factorisation is dropped, so a restart follows the path of a new solver bitwise.
     pub fn start_steady(&mut self, zeta: &[f64], zeta_dot: &[f64]) -> Result<&Loads, CoreError> {
         check_points(&self.lattice, zeta, zeta_dot)?;
+        self.influence.forget();
         self.geom.update(zeta, zeta_dot, &self.comp);
         let f = &self.opts.flow;
         let u = f.speed();
