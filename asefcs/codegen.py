@@ -2,7 +2,8 @@
 
 The paper's section V.A: the tools "take the components of the control system in Fig. 16 and
 autogenerate the source code" that the full-order model runs (Fig. 17). :func:`generate` renders the
-Jinja2 templates of ``codegen/templates`` for a :class:`~asefcs.fcs.DiscreteFcs`: ``Cargo.toml``,
+Jinja2 templates of ``asefcs/templates`` (package data: an installed wheel carries them) for a
+:class:`~asefcs.fcs.DiscreteFcs`: ``Cargo.toml``,
 ``src/lib.rs`` (const arrays of fixed size, no heap after initialisation, no dependencies beyond
 core/std), ``include/asefcs_fcs.h`` (the C ABI) and ``tests/recorded.rs`` (a few samples recorded
 with the Python reference :mod:`asefcs.sim` at generation time).
@@ -47,7 +48,7 @@ TEMPLATES = {
     "include/asefcs_fcs.h": "include/asefcs_fcs.h.jinja",
     "tests/recorded.rs": "tests/recorded.rs.jinja",
 }
-TEMPLATE_DIR = Path(__file__).resolve().parent.parent / "codegen" / "templates"
+TEMPLATE_DIR = Path(__file__).resolve().parent / "templates"
 #: A signal name: ASCII letter first, then letters, digits and '_', groups joined by '.' or '-'.
 SIGNAL_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_]*(?:[.\-][A-Za-z0-9_]+)*")
 #: A design name: ASCII letters, digits, '_', '.', '-' and spaces.
