@@ -30,69 +30,17 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import os
-import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 
 from asefcs.fom import FullOrderModel, flow_condition, load_config, run_fom
+from sharpy_goland import sharpy_goland, sharpy_python
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 SPEED, RHO, ALPHA_DEG, WAKE_CHORDS, TOLERANCE, MAX_PASSES = 150.0, 1.02, 1.0, 10.0, 1e-5, 20
-
-SHARPY_DRIVER = r"""
-import contextlib, io, sys, time
-import sharpy.sharpy_main
-import sharpy.cases.templates.flying_wings as wings
-import sharpy.solvers.dynamiccoupled as dynamiccoupled
-loop = {'passes': 0}
-untimed_run = dynamiccoupled.DynamicCoupled.run
-def timed_run(self, **kwargs):
-    t0 = time.perf_counter()
-    out = untimed_run(self, **kwargs)
-    loop['seconds'] = time.perf_counter() - t0
-    return out
-dynamiccoupled.DynamicCoupled.run = timed_run
-uncounted = dynamiccoupled.DynamicCoupled.convergence
-def counted(self, *args, **kwargs):
-    loop['passes'] += 1
-    return uncounted(self, *args, **kwargs)
-dynamiccoupled.DynamicCoupled.convergence = counted
-wake, n_steps, route, speed, alpha, rho, tol, max_passes = sys.argv[1:9]
-wake, n_steps, max_passes = float(wake), int(n_steps), int(max_passes)
-ws = wings.Goland(M=16, N=32, Mstar_fact=wake, u_inf=float(speed), alpha=float(alpha), rho=float(rho), physical_time=1.0,
-                  route=route, case_name=f"goland_coupled_{n_steps}")
-ws.clean_test_files()
-ws.update_derived_params()
-ws.n_tstep = n_steps
-ws.set_default_config_dict()
-ws.generate_aero_file()
-ws.generate_fem_file()
-cfg = ws.config
-cfg['SHARPy']['flow'] = ['BeamLoader', 'AerogridLoader', 'DynamicCoupled']
-cfg['SHARPy']['write_screen'] = 'off'
-cfg['SHARPy']['write_log'] = 'off'
-cfg['AerogridLoader']['mstar'] = int(round(wake * 16))
-dyn = cfg['DynamicCoupled']
-step = dyn['aero_solver_settings']
-for key in ('horseshoe', 'n_rollup', 'rollup_dt', 'rollup_aic_refresh', 'rollup_tolerance'):
-    step.pop(key, None)
-step['num_cores'] = 2
-step['print_info'] = 'off'
-step['n_time_steps'] = n_steps
-dyn['structural_solver_settings']['num_steps'] = n_steps
-for key, value in [('n_time_steps', n_steps), ('fsi_substeps', max_passes), ('fsi_tolerance', float(tol)), ('minimum_steps', 1),
-                   ('postprocessors', []), ('postprocessors_settings', {}), ('print_info', 'off')]:
-    dyn[key] = value
-cfg.write()
-with contextlib.redirect_stdout(io.StringIO()):
-    sharpy.sharpy_main.main(['', cfg.filename])
-print(loop['seconds'] / n_steps, loop['passes'] / n_steps, dyn['structural_solver'])
-"""
-
 
 def asefcs_step(substeps: int | None, steps: int, repeat: int) -> tuple[float, float, int]:
     """(seconds per coupled step, sub-iterations per step, structural sub-steps) of the nonlinear
@@ -118,35 +66,21 @@ def asefcs_step(substeps: int | None, steps: int, repeat: int) -> tuple[float, f
     return best[0], best[1], config.structural_substeps
 
 
-def sharpy_step(python: str, steps: int) -> tuple[float, float, str]:
-    """(seconds per step of the ``DynamicCoupled`` time loop, FSI passes per step, its structural
-    solver) from one SHARPy run of ``steps`` steps in its own interpreter."""
-    with tempfile.TemporaryDirectory() as route:
-        driver = Path(route) / "driver.py"
-        driver.write_text(SHARPY_DRIVER)
-        out = subprocess.run(
-            [python, str(driver), str(WAKE_CHORDS), str(steps), route, str(SPEED), str(ALPHA_DEG), str(RHO), str(TOLERANCE),
-             str(MAX_PASSES)],
-            capture_output=True, text=True, check=True, cwd=route,
-        )
-    seconds, passes, solver = out.stdout.strip().splitlines()[-1].split()
-    return float(seconds), float(passes), solver
-
-
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=21, help="asefcs coupled steps per timed run (at least 2)")
     parser.add_argument("--sharpy-steps", type=int, default=4, help="SHARPy time steps (one run)")
     parser.add_argument("--repeat", type=int, default=2, help="asefcs runs (best taken)")
     args = parser.parse_args(argv)
-    python = os.environ.get("SHARPY_PYTHON", "/tmp/sharpy-venv/bin/python")
+    python = sharpy_python()
     rows = []
     for substeps in (None, 1):
         wall, passes, n = asefcs_step(substeps, args.steps, args.repeat)
         rows.append((f"asefcs, nonlinear FEM, {n} structural step{'s' if n > 1 else ''} per UVLM step", wall, passes))
     if Path(python).exists():
-        seconds, passes, solver = sharpy_step(python, args.sharpy_steps)
-        peer = (f"SHARPy DynamicCoupled ({solver} + StepUvlm, 2 cores)", seconds, passes)
+        peer_step = sharpy_goland(python, wake=WAKE_CHORDS, steps=args.sharpy_steps, speed=SPEED, alpha_deg=ALPHA_DEG, rho=RHO,
+                                  fsi_passes=MAX_PASSES, fsi_tolerance=TOLERANCE, relaxation=True)
+        peer = (f"SHARPy DynamicCoupled ({peer_step.structural_solver} + StepUvlm, 2 cores)", peer_step.seconds, peer_step.passes)
     else:
         peer = (f"SHARPy: not measured ({python} missing)", float("nan"), float("nan"))
     print(f"Goland wing, 16 x 32 panels, wake {WAKE_CHORDS:g} chords (160 rows), U = {SPEED:g} m/s, alpha = {ALPHA_DEG:g} deg, "

@@ -21,62 +21,16 @@ from __future__ import annotations
 
 import argparse
 import os
-import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 
 from asefcs import uvlm
+from sharpy_goland import sharpy_goland, sharpy_python
 
 SEMI_SPAN, CHORD, SPEED, RHO = 6.096, 1.8288, 100.0, 1.02
-
-SHARPY_DRIVER = r"""
-import contextlib, io, sys, time
-import sharpy.sharpy_main
-import sharpy.cases.templates.flying_wings as wings
-import sharpy.solvers.dynamiccoupled as dynamiccoupled
-loop = {}
-untimed_run = dynamiccoupled.DynamicCoupled.run
-def timed_run(self, **kwargs):
-    t0 = time.perf_counter()
-    out = untimed_run(self, **kwargs)
-    loop['seconds'] = time.perf_counter() - t0
-    return out
-dynamiccoupled.DynamicCoupled.run = timed_run
-wake, n_steps, route = float(sys.argv[1]), int(sys.argv[2]), sys.argv[3]
-ws = wings.Goland(M=16, N=32, Mstar_fact=wake, u_inf=100.0, alpha=1.0, rho=1.02, physical_time=1.0,
-                  route=route, case_name=f"goland_{int(wake)}_{n_steps}")
-ws.clean_test_files()
-ws.update_derived_params()
-ws.n_tstep = n_steps
-ws.set_default_config_dict()
-ws.generate_aero_file()
-ws.generate_fem_file()
-cfg = ws.config
-cfg['SHARPy']['flow'] = ['BeamLoader', 'AerogridLoader', 'DynamicCoupled']
-cfg['SHARPy']['write_screen'] = 'off'
-cfg['SHARPy']['write_log'] = 'off'
-cfg['AerogridLoader']['mstar'] = int(round(wake * 16))
-dyn = cfg['DynamicCoupled']
-step = dyn['aero_solver_settings']
-for key in ('horseshoe', 'n_rollup', 'rollup_dt', 'rollup_aic_refresh', 'rollup_tolerance'):
-    step.pop(key, None)
-step['num_cores'] = 2
-step['print_info'] = 'off'
-step['n_time_steps'] = n_steps
-dyn['structural_solver_settings']['num_steps'] = n_steps
-for key, value in [('n_time_steps', n_steps), ('fsi_substeps', 1), ('minimum_steps', 0), ('dynamic_relaxation', 'off'),
-                   ('postprocessors', []), ('postprocessors_settings', {}), ('print_info', 'off')]:
-    dyn[key] = value
-cfg.write()
-with contextlib.redirect_stdout(io.StringIO()):
-    sharpy.sharpy_main.main(['', cfg.filename])
-print(loop['seconds'] / n_steps)
-"""
-
 
 def kernel_rate(n_targets: int = 2048, n_segments: int = 16384, repeats: int = 5) -> float:
     """Segment evaluations per second of the Biot-Savart kernel (best of ``repeats``)."""
@@ -138,18 +92,10 @@ def asefcs_step_time(
 
 
 def sharpy_step_time(python: str, wake_chords: float, steps: int, repeats: int = 2) -> float:
-    """SHARPy seconds per step: the time of its ``DynamicCoupled`` time loop (loaders and set-up
-    excluded) over ``steps`` steps, the best of ``repeats`` runs."""
-    with tempfile.TemporaryDirectory() as route:
-        driver = Path(route) / "driver.py"
-        driver.write_text(SHARPY_DRIVER)
-        best = np.inf
-        for _ in range(repeats):
-            out = subprocess.run(
-                [python, str(driver), str(wake_chords), str(steps), route], capture_output=True, text=True, check=True, cwd=route
-            )
-            best = min(best, float(out.stdout.strip().splitlines()[-1]))
-    return best
+    """SHARPy seconds per step (its ``DynamicCoupled`` time loop, one FSI pass per step without
+    relaxation: the UVLM step with the structure solved once), the best of ``repeats`` runs."""
+    return min(sharpy_goland(python, wake=wake_chords, steps=steps, speed=SPEED, alpha_deg=1.0, rho=RHO).seconds
+               for _ in range(repeats))
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -162,7 +108,7 @@ def main(argv: list[str] | None = None) -> int:
     print(f"Biot-Savart kernel: {rate / 1e9:.2f} G segment evaluations/s = {1e9 / rate:.2f} ns per evaluation "
           f"({os.cpu_count()} CPUs)\n")
     lattice = goland_lattice()
-    python = os.environ.get("SHARPY_PYTHON", "/tmp/sharpy-venv/bin/python")
+    python = sharpy_python()
     have_sharpy = Path(python).exists()
     print("| wake (chords) | wake rows | asefcs ms/step, rigid | wake evaluations/step | ns/evaluation "
           "| asefcs ms/step, deforming (refinement) | deforming (refactorised) | SHARPy ms/step | SHARPy / asefcs deforming |")
