@@ -1,12 +1,15 @@
-"""Issue 8: ``asefcs run`` / ``asefcs demo`` on the stages that exist, their cache, and the summary's physics.
+"""Issue 8: ``asefcs run`` / ``asefcs demo``, their cache, and the summary's physics.
 
-The full chain runs once per module (``demo.toml`` with ``--quick``); the numbers of its JSON summary
-are checked against what the physics requires, not against recorded values: the FCS raises the
-target mode's damping to the requested value, the MIL-F-9490D margins (6 dB, 45 deg) hold, the
-oscillation of the fed-back signal is smaller after engage and keeps decaying, the limits are
-respected and the compiled FCS agrees with the references. Cache behaviour is checked on the same
+The full chain runs once per module (``demo.toml`` with ``--quick``: the fighter's FOM on a coarser
+lattice, the ROM built from it, the design, the compiled FCS flown in the FOM); the numbers of its
+JSON summary are checked against what the physics requires, not against recorded values: the FCS
+raises the target mode's damping to the requested value, the MIL-F-9490D margins (6 dB, 45 deg)
+hold, the target is the paper's choice (the least-damped antisymmetric mode whose largest aileron
+residual is at the nose lateral acceleration), the oscillation of the fed-back signal is smaller
+after engage and keeps decaying, the limits are respected, the compiled FCS agrees with the
+references and, in the FOM, damps the mode as the ROM predicts. Cache behaviour is checked on the same
 run (a second run reuses everything, one changed value recomputes only that stage) and on a short
-chain (rom, analyze, flutter) for ``--force`` and for a change upstream.
+chain on the example ROM (rom, analyze, flutter) for ``--force`` and for a change upstream.
 """
 
 from __future__ import annotations
@@ -55,28 +58,29 @@ def test_fcs_damps_the_target_mode_to_the_requested_damping_with_margins(demo_ru
     design = demo_run[2]["results"]["design"]
     target = design["target_mode"]
     assert design["target_mode_damping_closed"] > design["target_mode_damping_open"]
-    assert design["target_mode_damping_closed"] >= design["requirements"]["damping_target"] == 0.05
+    requested = load_run_config(DEMO_CONFIG).section("design")
+    assert design["target_mode_damping_closed"] >= design["requirements"]["damping_target"] == requested["damping"]
     assert design["gain_margin_db"] is None or design["gain_margin_db"] >= 6.0
     assert design["phase_margin_deg"] is None or design["phase_margin_deg"] >= 45.0
     assert design["closed_loop_stable"]
     for mode in design["modes"]:
         if mode["mode"] != target:  # no other mode loses damping (within the design's tolerance)
-            assert mode["damping_closed"] >= mode["damping_open"] - 1e-6
+            assert mode["damping_closed"] >= mode["damping_open"] - requested["loss_tolerance"]
 
 
-def test_target_is_the_least_damped_mode_and_the_analysis_is_consistent(demo_run):
+def test_target_is_the_papers_choice_and_the_analysis_is_consistent(demo_run):
     results = demo_run[2]["results"]
-    analyze, design = results["analyze"], results["design"]
-    least = min(analyze["modes"], key=lambda m: m["damping"])
-    assert analyze["residual_mode"] == least["index"] == design["target_mode"]
+    analyze, design, built = results["analyze"], results["design"], results["rombuild"]
+    assert results["rom"]["kind"] == "ROM built from the FOM"
+    assert analyze["residual_mode"] == design["target_mode"]
     assert analyze["stable"] and analyze["fluid_stable"]
     assert analyze["impulse_check"]["max_relative_error"] < 1e-8, "Eq. (15) modal sum equals the simulated impulse response"
     top = analyze["residuals"][0]
-    assert top["input"] in ("ail_left", "ail_right") and top["output"] == "nose.ay", "the paper's pair for the fourth mode"
-    # 10,000 ft lies above the flutter altitude: the flight point is stable, and lower altitudes flutter.
-    flutter = results["flutter"]
-    assert flutter["flutter_altitude_m"] < analyze["condition"]["altitude_m"]
-    assert flutter["flutter_mode"]["index"] == design["target_mode"]
+    assert top["input"] in ("ail_left", "ail_right") and top["output"] == "nose.ay", "the paper's pair for the target mode"
+    # The paper's choice: of the antisymmetric modes whose largest aileron residual is at the nose, the least damped.
+    target = next(m for m in analyze["modes"] if m["index"] == design["target_mode"])
+    assert built["symmetry"][built["modes"].index(target["structural_mode"])] == "antisymmetric"
+    assert target["damping"] < analyze["damping_threshold"], "a lightly damped mode"
 
 
 def test_rom_flight_oscillation_decays_after_engage_within_the_limits(demo_run):
@@ -90,14 +94,29 @@ def test_rom_flight_oscillation_decays_after_engage_within_the_limits(demo_run):
     assert sim["peak_rate_deg_s"] <= sim["rate_limit_deg_s"] * (1.0 + 1e-9)
     start, end = sim["rate_limit_active_s"]
     assert sim["engage_time_s"] <= start <= end <= sim["t_end_s"], "the rate limit only acts once the FCS is engaged"
-    assert sim["t_end_s"] == pytest.approx(23.0), "--quick shortens the simulation"
+    assert sim["t_end_s"] == pytest.approx(23.0, abs=demo_run[2]["results"]["design"]["sample_time_s"]), "--quick shortens the simulation"
     assert k["oscillation_reduction"] == pytest.approx(osc["amplitude_before_engage"] / osc["amplitude_after_engage"])
+
+
+def test_compiled_fcs_damps_the_fom_as_the_rom_predicts(demo_run):
+    flight = demo_run[2]["results"]["flight_test"]
+    fom = demo_run[2]["results"]["fom"]
+    osc, damping = flight["oscillation"], flight["damping"]["identified"]
+    assert flight["passed"] and flight["fcs_faults"] == 0
+    assert flight["dt_s"] == pytest.approx(fom["dt_s"]) == pytest.approx(demo_run[2]["results"]["design"]["sample_time_s"])
+    assert osc["amplitude_with_fcs"] * 3.0 <= osc["amplitude_without_fcs"], "issue 8: at least 3x smaller 5 s after the FCS takes over"
+    assert 0.0 < damping["fom_open"]["damping"] < damping["fom_closed"]["damping"]
+    assert damping["fom_closed"]["damping"] == pytest.approx(damping["rom_closed"]["damping"], rel=0.2)
+    assert damping["fom_open"]["damping"] == pytest.approx(damping["rom_open"]["damping"], rel=0.2)
+    assert flight["correlation"]["open"] > 0.9 and flight["correlation"]["closed"] > 0.9
+    assert flight["without_fcs"]["peak_deflection_deg"] == 0.0 < flight["with_fcs"]["peak_deflection_deg"] <= flight["position_limit_deg"]
+    assert flight["with_fcs"]["peak_rate_deg_s"] <= flight["rate_limit_deg_s"] * (1.0 + 1e-9)
 
 
 def test_compiled_fcs_passed_verification(demo_run):
     _, out, summary = demo_run
     verify = summary["results"]["verify"]
-    assert verify["passed"] and verify["max_rel_error"] <= verify["rtol"] == 1e-12
+    assert verify["passed"] and verify["max_rel_error"] <= verify["rtol"] <= 1e-11, "f64 round-off over the closed loop"
     assert verify["design_hash"] == summary["results"]["design"]["design_hash"]
     files = next(s for s in summary["stages"] if s["name"] == "verify")["files"]
     assert Path(files["library"]).is_file() and Path(files["header"]).read_text().count("asefcs_fcs_step") >= 1

@@ -14,7 +14,7 @@ from asefcs.pipeline import STAGES, load_run_config, schema_markdown
 
 CASES = {
     "unknown stage": ('[pipeline]\nstages = ["rom", "fom_flight_test"]\n', "pipeline.stages", "unknown stage 'fom_flight_test'"),
-    "unknown section": ("[fom]\nconfig = 'fighter.toml'\n", "fom", "unknown stage or section [fom]"),
+    "unknown section": ("[fem]\nconfig = 'fighter.toml'\n", "fem", "unknown stage or section [fem]"),
     "unknown setting": ("[design]\ngain = 3\n", "design.gain", "unknown setting"),
     "missing ROM file": ('[rom]\nsource = "no_such_rom.npz"\n', "rom.source", "no such file"),
     "missing compensator file": ('[design]\ncompensator = "mine.json"\n', "design.compensator", "no such file"),
@@ -74,7 +74,7 @@ def test_units_are_parsed_to_si_and_paths_resolved_from_the_config_directory(tmp
     assert c.section("design")["sample_time"] == pytest.approx(2e-3)
     assert c.section("design")["rate_limit"] == pytest.approx(90.0 * 3.141592653589793 / 180.0)
     assert c.section("design")["compensator"] == str((tmp_path / "sub" / "k.json").resolve())
-    assert c.stages == STAGES.names()
+    assert c.stages == tuple(n for n in STAGES.names() if not STAGES[n].fom), "the example ROM: no FOM stage by default"
 
 
 def test_schema_lists_every_setting_of_every_stage():

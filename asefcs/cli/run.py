@@ -4,8 +4,9 @@
 stage's settings before the first stage starts, runs the stages (or reuses their cached outputs
 under ``OUT/cache``; ``--force`` recomputes them) and writes ``OUT/report.html`` (self-contained,
 figures embedded) and ``OUT/summary.json``. ``demo`` is ``run`` on the built-in configuration
-``examples/demo.toml``: the example ROM at Mach 0.7 and 10,000 ft, differential aileron to nose
-lateral acceleration. ``--quick`` shortens the simulations.
+``examples/demo.toml``: the reference fighter's FOM at Mach 0.7 and 10,000 ft, the ROM built from it,
+differential aileron to nose lateral acceleration, and the flight test of the compiled FCS in the FOM.
+``--quick`` takes each setting's quick value: a coarser FOM and shorter runs.
 
 Exit status: 0 when every stage passed, 1 when a stage did not (the design missed a requirement,
 the compiled FCS disagreed; the report is still written), 2 for a user error.
@@ -21,7 +22,7 @@ from ..errors import ConfigError
 from .common import output_dir, print_json
 
 #: The built-in configuration of ``asefcs demo``, beside the package like the code-generation templates.
-DEMO_CONFIG = Path(__file__).resolve().parents[2] / "examples" / "demo.toml"
+DEMO_CONFIG = Path(__file__).resolve().parents[1] / "data" / "demo.toml"
 
 
 def register(subparsers) -> None:
@@ -40,7 +41,7 @@ def register(subparsers) -> None:
 def _common(parser: argparse.ArgumentParser, default_out: str) -> None:
     parser.add_argument("--out", metavar="DIR", help=f"output directory (default {default_out})")
     parser.add_argument("--force", action="store_true", help="recompute every stage instead of reusing cached outputs")
-    parser.add_argument("--quick", action="store_true", help="shortened simulations (a smoke test)")
+    parser.add_argument("--quick", action="store_true", help="each setting's quick value: a coarser FOM and shorter runs (a smoke test)")
     parser.add_argument("--json", action="store_true", help="print the JSON summary on stdout")
 
 
@@ -58,7 +59,7 @@ def run(args: argparse.Namespace) -> int:
 
 def demo(args: argparse.Namespace) -> int:
     if not DEMO_CONFIG.is_file():
-        raise ConfigError("the built-in demo configuration is missing (it ships in the source tree)", file=str(DEMO_CONFIG))
+        raise ConfigError("the built-in demo configuration is missing (it ships as package data)", file=str(DEMO_CONFIG))
     return _run(DEMO_CONFIG, args.out if args.out is not None else str(Path("out") / "demo"), args)
 
 
@@ -92,6 +93,10 @@ def _headline(summary: dict) -> list[str]:
         lines.append(f"ROM flight: peak deflection {k['peak_deflection_deg']:.2f} deg, rate limit "
                      + ("never active" if span is None else f"active {span[0]:.3f} s to {span[1]:.3f} s")
                      + f", {k['oscillation_signal']} oscillation {k['oscillation_reduction']:.1f}x smaller 5 s after engage")
+    if "fom_amplitude_ratio" in k:
+        lines.append(f"FOM flight test: nose.ay amplitude {k['fom_amplitude_ratio']:.1f}x smaller with the compiled FCS 5 s in; "
+                     f"target-mode damping {k['fom_damping_open']:.4f} -> {k['fom_damping_closed']:.4f} (ROM {k['rom_damping_closed_identified']:.4f}); "
+                     f"ROM-FOM correlation {k['rom_fom_correlation_open']:.3f} open, {k['rom_fom_correlation_closed']:.3f} closed")
     if "verify_passed" in k:
         lines.append(f"compiled FCS {'PASSED' if k['verify_passed'] else 'FAILED'} (max relative error {k['verify_max_rel_error']:.1e})")
     lines.append("every stage passed" if summary["passed"] else "a stage did NOT pass: see the report")

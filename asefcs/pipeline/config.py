@@ -10,13 +10,16 @@ prints the whole schema from those declarations (``asefcs run --schema``), so th
 cannot drift from the code.
 
 ``[pipeline]``
-    ``stages``: the stages to run, a list of names; default every registered stage. A stage's
-    upstream stages (``Stage.requires``) are added to the list; stages run in registry order.
+    ``stages``: the stages to run, a list of names; default every registered stage (the FOM stages
+    ``fom``, ``rombuild`` and ``flight_test`` only when ``rom.source = "fom"``). A stage's upstream
+    stages (``Stage.requires``, and ``rombuild`` for a ROM built from the FOM) are added to the list;
+    stages run in registry order.
 
 Kinds of value:
 
 * ``quantity``: a number in SI units, or a string with a unit (``"10000ft"``, ``"25deg"``, ``"1ms"``,
-  ``"100deg/s"``; :func:`asefcs.units.parse_quantity`);
+  ``"100deg/s"``; :func:`asefcs.units.parse_quantity`); some also accept keywords (``sample_time =
+  "fom"``: the full-order model's time step);
 * ``range``: ``"A:B:N"``, N points from A to B (:func:`asefcs.units.parse_range`), e.g. ``"0:40000ft:200"``;
 * ``path``: a file, relative to the directory of the config file; it must exist. Some settings also
   accept keywords in place of a path (``source = "example"``, the built-in example ROM);
@@ -77,6 +80,8 @@ class Setting:
         def fail(expected: str) -> ConfigError:
             return ConfigError(f"expected {expected}, got {value!r}", file=source, field=where)
 
+        if self.kind in ("quantity", "path") and isinstance(value, str) and value in self.keywords:
+            return value
         try:
             if self.kind == "quantity":
                 if isinstance(value, bool) or not isinstance(value, (int, float, str)):
@@ -104,7 +109,7 @@ class Setting:
             if self.kind == "choice" and value not in self.choices:
                 raise fail(f"one of {', '.join(self.choices)}")
             if self.kind == "path":
-                return value if value in self.keywords else _existing_file(value, source, where, base_dir, self.keywords)
+                return _existing_file(value, source, where, base_dir, self.keywords)
             return value
         if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
             raise fail("a list of names")
@@ -136,7 +141,7 @@ class Section:
 
 
 PIPELINE_SECTION = Section(PIPELINE, "what to run", (
-    Setting("stages", "strings", None, "stages to run, in registry order; default every registered stage (their upstream stages are added)"),
+    Setting("stages", "strings", None, "stages to run, in registry order; default every registered stage, the FOM stages when rom.source = 'fom' (upstream stages are added)"),
 ))
 
 
@@ -212,7 +217,7 @@ def parse_run_config(data: dict, *, source: str, base_dir: Path, registry=None, 
                 raise ConfigError(f"unknown stage {name!r}, expected one of {', '.join(registry.names())}", file=source, field="pipeline.stages")
         if not requested:
             raise ConfigError("expected at least one stage", file=source, field="pipeline.stages")
-    plan = registry.plan(registry.names() if requested is None else requested)
+    plan = registry.plan(registry.default_plan(resolved) if requested is None else requested, resolved)
     return RunConfig(source=source, base_dir=base_dir, stages=plan, sections=resolved, explicit=explicit, quick=quick)
 
 

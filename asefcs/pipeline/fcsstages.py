@@ -4,7 +4,8 @@
   acceleration by default, Eq. 17), the automatic compensator (:func:`asefcs.design.design_compensator`)
   or the user's (``compensator = FILE``, evaluated), and the design file (:func:`asefcs.fcs.Fcs.siso`,
   :func:`asefcs.designfile.save_design`); passes when every requirement is met (target damping, no mode
-  loses damping, 6 dB / 45 deg margins, stable closed loop).
+  loses damping beyond ``loss_tolerance``, 6 dB / 45 deg margins, stable closed loop). ``sample_time =
+  "fom"`` takes the FOM's time step (the FCS of the flight test runs once per FOM step).
 * ``survey``: root loci, initial-condition response, input sensitivity, Bode plots (:mod:`asefcs.survey`).
 * ``simulate``: the sampled-data closed loop of the ROM with rate limit and saturation, engaged at the
   design's engage time (:func:`asefcs.fastsim.simulate`); the oscillation amplitude of the fed-back
@@ -26,13 +27,17 @@ import numpy as np
 
 from ..errors import UserError
 from ..fileio import atomic_write
+from ..loop import DAMPING_TOLERANCE
+from ..verify import RTOL
 from .cache import jsonable
 from .config import Setting
-from .romstages import analysis_of, condition_of, load_stage_rom
+from .romstages import analysis_of, condition_of, load_stage_rom, signals_of
 from .stages import STAGES, CheckContext, Checked, StageInputs, StageOutput
 
 DEFAULT_INPUT = "ail_left-ail_right"
 DEFAULT_OUTPUT = "nose.ay"
+#: ``sample_time`` keyword: the full-order model's time step (the FCS runs once per FOM step, Sec. V).
+FOM_STEP = "fom"
 
 
 # -- design ----------------------------------------------------------------------------------------
@@ -42,6 +47,15 @@ def _check_design(context: CheckContext) -> Checked:
     from ..mixer import mixer
 
     s = dict(context.settings)
+    if s["sample_time"] == FOM_STEP:
+        fom = context.facts.get("fom")
+        if fom is None:
+            raise context.error("sample_time", "'fom' (the FOM's time step) needs the fom stage: set rom.source = 'fom' or list it in pipeline.stages")
+        s["sample_time"] = fom["dt"]
+    if not s["loss_tolerance"] >= 0.0:
+        raise context.error("loss_tolerance", f"expected a non-negative damping ratio, got {s['loss_tolerance']}")
+    if s["restarts"] < 0:
+        raise context.error("restarts", f"expected a non-negative count, got {s['restarts']}")
     if not 2 <= s["order"] <= MAX_ORDER:
         raise context.error("order", f"expected a compensator order from 2 to {MAX_ORDER}, got {s['order']}")
     if not 0.0 < s["damping"] < 1.0:
@@ -57,25 +71,26 @@ def _check_design(context: CheckContext) -> Checked:
     if s["compensator"] is not None:
         load_compensator(s["compensator"])
         digest = hashlib.sha256(Path(s["compensator"]).read_bytes()).hexdigest()
-    rom = context.facts.get("rom")
-    if rom is not None:
+    signals = signals_of(context)
+    if signals is not None:
         try:
-            mix = mixer(s["input"], rom.input_names, field="input")
+            mix = mixer(s["input"], signals["input_names"], field="input")
         except UserError as error:
             raise context.error("input", error.reason) from None
         if mix.rows.shape[0] != 1:
             raise context.error("input", f"expected one input mix for a SISO design, got {s['input']!r}")
-        if s["output"] not in rom.output_names:
-            raise context.error("output", f"unknown output {s['output']!r}, expected one of the ROM's signals {', '.join(rom.output_names)}")
-        if s["hinge_stiffness"] is None and rom.hinge_stiffness is None:
+        if s["output"] not in signals["output_names"]:
+            raise context.error("output", f"unknown output {s['output']!r}, expected one of the ROM's signals {', '.join(signals['output_names'])}")
+        if s["hinge_stiffness"] is None and not signals["hinge_stiffness"]:
             raise context.error("hinge_stiffness", "the ROM has no hinge_stiffness: give the surfaces' torsional stiffness in N m/rad")
-        analysis = analysis_of(context)
-        n_aero = len(analysis.aeroelastic_modes)
-        if s["mode"] is None:
-            s["mode"] = analysis.least_damped().index
-        elif not 1 <= s["mode"] <= n_aero:
+        # Without the ROM itself (built from the FOM when the stages run) the least-damped mode is found then.
+        n_aero = len(analysis_of(context).aeroelastic_modes) if "rom" in context.facts.values else signals["n_modes"]
+        if s["mode"] is None and "rom" in context.facts.values:
+            s["mode"] = analysis_of(context).least_damped().index
+        elif s["mode"] is not None and not 1 <= s["mode"] <= n_aero:
             raise context.error("mode", f"expected an aeroelastic mode number from 1 to {n_aero}, got {s['mode']}")
     context.facts["design_mode"] = s["mode"]
+    context.facts["design_sample_time"] = s["sample_time"]
     context.facts["engage_time"] = s["engage_time"]
     return Checked(s, digest=digest)
 
@@ -91,15 +106,21 @@ def _check_design(context: CheckContext) -> Checked:
     Setting("damping", "float", 0.05, "target damping ratio of the mode"),
     Setting("actuator", "choice", "seventh_order", "actuator model on every surface", choices=("first_order", "second_order", "seventh_order")),
     Setting("seed", "int", 0, "seed of the optimiser's random starts"),
+    Setting("restarts", "int", 4, "further seeded starts of the optimiser while no candidate meets every requirement "
+            "(asefcs.design; each costs as much as a start)", quick=0),
     Setting("compensator", "path", None, "your compensator (JSON num/den or A/B/C/D) to evaluate instead of the automatic design"),
     Setting("hinge_stiffness", "float", None, "surface hinge stiffness in N m/rad (default: the ROM's)"),
-    Setting("sample_time", "quantity", "1ms", "FCS sample time", dimension="time"),
+    Setting("sample_time", "quantity", "1ms", "FCS sample time, or 'fom': the full-order model's time step", dimension="time",
+            keywords=(FOM_STEP,)),
     Setting("engage_time", "quantity", "15s", "time the FCS is engaged in the simulations", dimension="time"),
     Setting("rate_limit", "quantity", "100deg/s", "surface rate limit", dimension="angular_rate"),
     Setting("position_limit", "quantity", "25deg", "surface position limit", dimension="angle"),
     Setting("discretisation", "choice", "tustin", "Tustin prewarped at the target mode, or ZOH", choices=("tustin", "zoh")),
+    Setting("loss_tolerance", "float", DAMPING_TOLERANCE, "a loss of damping ratio up to this counts as none in the "
+            "requirement that no other mode loses damping"),
 ))
 def design_stage(inputs: StageInputs) -> StageOutput:
+    from ..analysis import open_loop_analysis
     from ..compensator import load_compensator
     from ..design import design_compensator
     from ..designfile import save_design
@@ -108,15 +129,18 @@ def design_stage(inputs: StageInputs) -> StageOutput:
 
     s = inputs.settings
     rom = load_stage_rom(inputs)
-    loop = siso_plant(rom.dimensionalise(condition_of(inputs)), input_mix=s["input"], output=s["output"], mode=s["mode"],
+    system = rom.dimensionalise(condition_of(inputs))
+    mode = s["mode"] if s["mode"] is not None else open_loop_analysis(system).least_damped().index
+    loop = siso_plant(system, input_mix=s["input"], output=s["output"], mode=mode,
                       actuator=s["actuator"], hinge_stiffness=s["hinge_stiffness"])
     if s["compensator"] is not None:
         report = evaluate(loop, load_compensator(s["compensator"]), damping=s["damping"])
         numbers = report.to_json()
         numbers["compensator"]["source"] = s["compensator"]
     else:
-        design = design_compensator(loop, order=s["order"], damping=s["damping"], seed=s["seed"])
+        design = design_compensator(loop, order=s["order"], damping=s["damping"], seed=s["seed"], max_restarts=s["restarts"])
         report, numbers = design.report, design.to_json()
+    met = _apply_loss_tolerance(numbers, s["loss_tolerance"])
     prewarp = loop.target_omega if s["discretisation"] == "tustin" and loop.target_omega < math.pi / s["sample_time"] else None
     fcs = Fcs.siso(
         rom, input_mix=s["input"], output=s["output"], compensator=report.compensator, actuator=loop.actuator,
@@ -124,19 +148,34 @@ def design_stage(inputs: StageInputs) -> StageOutput:
         discretisation=s["discretisation"], prewarp_rad_s=prewarp,
         hinge_stiffness=[float(loop.hinge_stiffness[rom.input_names.index(n)]) for n in loop.surfaces],
     )
-    notes = jsonable({k: v for k, v in report.to_json().items() if k not in ("modes", "compensator")})
+    notes = jsonable({k: v for k, v in numbers.items() if k not in ("modes", "compensator", "optimiser")})
     save_design(fcs, inputs.out / "design.json", notes=notes)
     k = report.compensator
     with atomic_write(inputs.out / "compensator.json", "w") as handle:
         json.dump({name: np.asarray(getattr(k, name), dtype=float).tolist() for name in "ABCD"}, handle, indent=1)
     numbers.update({
-        "automatic": s["compensator"] is None, "met": report.met, "actuator": s["actuator"],
+        "automatic": s["compensator"] is None, "met": met, "actuator": s["actuator"],
         "hinge_stiffness_n_m_rad": loop.hinge_stiffness, "sample_time_s": s["sample_time"],
         "engage_time_s": s["engage_time"], "rate_limit_deg_s": math.degrees(s["rate_limit"]),
         "position_limit_deg": math.degrees(s["position_limit"]), "discretisation": s["discretisation"],
         "design_hash": fcs.discretise().design_hash,
     })
-    return StageOutput(numbers, {"design": "design.json", "compensator": "compensator.json"}, passed=report.met)
+    return StageOutput(numbers, {"design": "design.json", "compensator": "compensator.json"}, passed=met)
+
+
+def _apply_loss_tolerance(numbers: dict, tolerance: float) -> bool:
+    """The design's requirements with ``loss_tolerance``: a mode other than the target whose damping ratio drops by
+    at most ``tolerance`` does not count as losing damping (:func:`asefcs.loop.evaluate` allows 1e-6). Updates
+    ``numbers["requirements"]`` (adding the tolerance and the largest loss) and returns whether all are met."""
+    req = dict(numbers["requirements"])
+    target = numbers["target_mode"]
+    losses = [o - c for m, o, c in zip(numbers["modes"], numbers["damping_open"], numbers["damping_closed"]) if m["mode"] != target]
+    req["loss_tolerance"] = max(tolerance, DAMPING_TOLERANCE)
+    req["largest_loss"] = max(losses, default=0.0)
+    req["no_mode_loses_damping"] = req["largest_loss"] <= req["loss_tolerance"]
+    req["met"] = all(v for key, v in req.items() if isinstance(v, bool) and key != "met")
+    numbers["requirements"] = req
+    return bool(req["met"])
 
 
 def loop_of(inputs: StageInputs):
@@ -187,11 +226,18 @@ def oscillation_amplitude(t: np.ndarray, y: np.ndarray, start: float, window: fl
     return 0.5 * float(segment.max() - segment.min())
 
 
+def ic_mode_of(inputs: StageInputs) -> int:
+    """The stage's ``ic_mode``, or the design's target mode when unset."""
+    mode = inputs.settings["ic_mode"]
+    return int(inputs.upstream["design"].result["target_mode"]) if mode is None else int(mode)
+
+
 def _ic_mode(context: CheckContext, settings: dict) -> None:
     if settings["ic_mode"] is None:
         settings["ic_mode"] = context.facts.get("design_mode")
-    if "rom" in context.facts.values and settings["ic_mode"] is not None:
-        n_aero = len(analysis_of(context).aeroelastic_modes)
+    signals = signals_of(context)
+    if signals is not None and settings["ic_mode"] is not None:
+        n_aero = len(analysis_of(context).aeroelastic_modes) if "rom" in context.facts.values else signals["n_modes"]
         if not 1 <= settings["ic_mode"] <= n_aero:
             raise context.error("ic_mode", f"expected an aeroelastic mode number from 1 to {n_aero}, got {settings['ic_mode']}")
     if not math.isfinite(settings["ic_amplitude"]):
@@ -239,7 +285,8 @@ def simulate_stage(inputs: StageInputs) -> StageOutput:
     if s["engage"] is not None:
         fcs = replace(fcs, engage_time=s["engage"])
     system = rom.dimensionalise(condition_of(inputs))
-    mode = open_loop_analysis(system).mode(s["ic_mode"])
+    ic_mode = ic_mode_of(inputs)
+    mode = open_loop_analysis(system).mode(ic_mode)
     inputs.progress(0, 2, "closed loop")
     result = fastsim.simulate(system, fcs.discretise(), t_end=s["t_end"], q0=initial_deflection(system, mode.structural_name, s["ic_amplitude"]),
                               outputs=fcs.sensors)
@@ -255,7 +302,7 @@ def simulate_stage(inputs: StageInputs) -> StageOutput:
     after = oscillation_amplitude(result.t, result.output(signal), engage + delay, window)
     at_end = oscillation_amplitude(result.t, result.output(signal), float(result.t[-1]) + result.dt - window, window)
     numbers.update({
-        "ic_mode": s["ic_mode"], "ic_structural_mode": mode.structural_name, "ic_amplitude": s["ic_amplitude"],
+        "ic_mode": ic_mode, "ic_structural_mode": mode.structural_name, "ic_amplitude": s["ic_amplitude"],
         "position_limit_deg": math.degrees(float(np.max(fcs.position_limit))), "rate_limit_deg_s": math.degrees(float(np.max(fcs.rate_limit))),
         "oscillation": {"signal": signal, "window_s": window, "delay_s": delay,
                         "amplitude_before_engage": before, "amplitude_after_engage": after, "amplitude_at_end": at_end,
@@ -267,6 +314,8 @@ def simulate_stage(inputs: StageInputs) -> StageOutput:
 # -- verify ----------------------------------------------------------------------------------------
 def _check_verify(context: CheckContext) -> Checked:
     s = dict(context.settings)
+    if not 0.0 < s["rtol"] < 1e-3:
+        raise context.error("rtol", f"expected a relative tolerance between 0 and 1e-3, got {s['rtol']}")
     _ic_mode(context, s)
     return Checked(s)
 
@@ -277,6 +326,7 @@ def _check_verify(context: CheckContext) -> Checked:
     Setting("t_end", "quantity", "30s", "closed-loop run length", dimension="time", quick="21s"),
     Setting("ic_mode", "int", None, "aeroelastic mode whose shape is the initial deflection (default: the design's target mode)"),
     Setting("ic_amplitude", "float", 1.0, "initial modal displacement"),
+    Setting("rtol", "float", RTOL, "agreement required of every signal, relative to its largest value (f64 round-off)"),
 ))
 def verify_stage(inputs: StageInputs) -> StageOutput:
     from ..analysis import open_loop_analysis
@@ -289,14 +339,16 @@ def verify_stage(inputs: StageInputs) -> StageOutput:
     design_path = inputs.upstream["design"].path("design")
     fcs = load_design(design_path, rom=rom).discretise()
     system = rom.dimensionalise(condition_of(inputs))
-    mode = open_loop_analysis(system).mode(s["ic_mode"])
+    ic_mode = ic_mode_of(inputs)
+    mode = open_loop_analysis(system).mode(ic_mode)
     inputs.progress(0, 2, "generate and compile")
     built = build(fcs, cache_dir=inputs.out / "fcs", target_dir=inputs.work / "cargo-target", source=str(design_path))
     inputs.progress(1, 2, "compare")
-    report = verify(fcs, system, t_end=s["t_end"], ic_mode=mode.structural_name, ic_amplitude=s["ic_amplitude"], built=built)
+    report = verify(fcs, system, t_end=s["t_end"], ic_mode=mode.structural_name, ic_amplitude=s["ic_amplitude"], built=built,
+                    rtol=s["rtol"])
     numbers = report.to_dict()
     library = built.library.relative_to(inputs.out)
     crate = built.crate.relative_to(inputs.out)
     numbers.update({"library": str(library), "crate": str(crate), "header": str(crate / "include" / "asefcs_fcs.h"),
-                    "n_cases": len(report.cases), "ic_mode": s["ic_mode"], "t_end_s": s["t_end"]})
+                    "n_cases": len(report.cases), "ic_mode": ic_mode, "t_end_s": s["t_end"]})
     return StageOutput(numbers, {"library": str(library), "header": str(crate / "include" / "asefcs_fcs.h")}, passed=report.passed)

@@ -1,8 +1,11 @@
-"""Stages of the ROM and its open-loop analysis: ``rom``, ``analyze`` (Figs. 4-5), ``flutter``; and ``[flight]``.
+"""Stages of the ROM and its open-loop analysis: ``rom``, ``analyze`` (Figs. 4-5), ``flutter`` (``[flight]`` is in :mod:`.flight`).
 
 * ``rom``: the ROM of Eq. (4)-(5), the built-in example ROM (:func:`asefcs.examplerom.build_example_rom`,
-  strip-theory finite-state aerodynamics) or a ROM file (:func:`asefcs.romfile.load_rom`), stored as
-  ``rom.npz``; later stages read that file, whatever produced it.
+  strip-theory finite-state aerodynamics), a ROM file (:func:`asefcs.romfile.load_rom`) or the ROM the
+  ``rombuild`` stage built from the FOM (``source = "fom"``), stored as ``rom.npz``; later stages read
+  that file, whatever produced it. A ROM from the FOM does not exist when the checks run: they check
+  against the names and mode count the FOM's check established (``facts["signals"]``), and settings
+  that default to a property of the ROM (the least-damped mode) are resolved when the stage runs.
 * ``analyze``: the modes of N (Eq. 14), the residuals AMP_j (Eq. 16) and their ranking, the modal sum of
   Eq. (15) against the kernel's impulse response; Figs. 4, 5 and 5b.
 * ``flutter``: the flutter boundary along altitude at the ROM's Mach number (:mod:`asefcs.flutter`).
@@ -15,10 +18,11 @@ import math
 import numpy as np
 
 from ..analysis import DEFAULT_DAMPING_THRESHOLD, open_loop_analysis
-from ..atmosphere import FlightCondition, isa
 from ..errors import UserError
 from .cache import array_digest
-from .config import Section, Setting
+from .config import Setting
+from .flight import FLIGHT, condition_of, condition_record, flight_condition  # noqa: F401  (re-exported)
+from .fomstages import FOM
 from .stages import STAGES, CheckContext, Checked, StageInputs, StageOutput
 
 EXAMPLE = "example"
@@ -27,45 +31,15 @@ EXAMPLE = "example"
 EXAMPLE_ROM_NOTE = ("The ROM is the built-in strip-theory example ROM (asefcs.examplerom: a simplified fighter, "
                     "finite-state strip aerodynamics with R. T. Jones's approximation of Wagner's function, in the "
                     "paper's Eq. (4) form), not a ROM reduced from the full-order model.")
-
-FLIGHT = STAGES.shared(Section("flight", "flight condition (Eq. 3): standard-atmosphere altitude, or p_inf with rho_inf", (
-    Setting("altitude", "quantity", None, "ISA altitude, e.g. '10000ft' (default 10000ft unless p_inf and rho_inf are given)", dimension="length"),
-    Setting("p_inf", "quantity", None, "free-stream pressure, e.g. '69682Pa' (with rho_inf)", dimension="pressure"),
-    Setting("rho_inf", "quantity", None, "free-stream density, e.g. '0.905kg/m3' (with p_inf)", dimension="density"),
-)))
-
-DEFAULT_ALTITUDE_M = 3048.0
+#: What the report says of the ROM built from the FOM.
+FOM_ROM_NOTE = ("The ROM is built from the full-order model by the rombuild stage: the UVLM linearised about the static "
+                "aeroelastic equilibrium, a balanced POD of the wake, the paper's Eq. (4) (Sec. III).")
 
 
-def flight_condition(context: CheckContext) -> FlightCondition:
-    """The condition of ``[flight]`` (checked once, kept in the facts)."""
-    known = context.facts.get("condition")
-    if known is not None:
-        return known
-    flight = context.sections["flight"]
-    p, rho, alt = flight["p_inf"], flight["rho_inf"], flight["altitude"]
-    if p is not None or rho is not None:
-        if alt is not None:
-            raise context.error("flight.altitude", "give either altitude or p_inf with rho_inf, not both")
-        if p is None or rho is None:
-            raise context.error("flight.p_inf" if p is None else "flight.rho_inf", "p_inf and rho_inf go together")
-        if not (p > 0.0 and rho > 0.0):
-            raise context.error("flight.p_inf", f"expected positive pressure and density, got {p} Pa, {rho} kg/m^3")
-        condition = FlightCondition.from_pressure_density(p, rho)
-    else:
-        condition = isa(DEFAULT_ALTITUDE_M if alt is None else alt)
-    context.facts["condition"] = condition
-    return condition
-
-
-def condition_of(inputs: StageInputs) -> FlightCondition:
-    return inputs.facts["condition"]
-
-
-def condition_record(condition: FlightCondition, mach: float) -> dict:
-    return {"altitude_m": condition.altitude, "p_inf_pa": condition.pressure, "rho_inf_kg_m3": condition.density,
-            "mach": mach, "speed_m_s": condition.true_airspeed(mach), "dynamic_pressure_pa": condition.dynamic_pressure(mach)}
-
+def signals_of(context: CheckContext) -> dict | None:
+    """What the checks know of the ROM's signals: ``input_names``, ``output_names``, ``n_modes``, ``hinge_stiffness``
+    (whether the ROM has it); from the ROM itself, or from the FOM's check for a ROM built from the FOM."""
+    return context.facts.get("signals")
 
 def load_stage_rom(inputs: StageInputs):
     """The ROM the ``rom`` stage stored."""
@@ -89,29 +63,36 @@ def _check_rom(context: CheckContext) -> Checked:
     from ..romfile import load_rom, rom_fields
 
     source = context.settings["source"]
+    context.facts["rom_source"] = source
+    if source == FOM:
+        context.facts["signals"] = context.facts["rombuild"]
+        return Checked(dict(context.settings))
     try:
         rom = build_example_rom() if source == EXAMPLE else load_rom(source)
     except UserError as error:
         raise context.error("source", str(error)) from None
     context.facts["rom"] = rom
-    context.facts["rom_source"] = source
+    context.facts["signals"] = {"input_names": rom.input_names, "output_names": rom.output_names, "n_modes": rom.n_m,
+                                "mode_names": rom.mode_names, "hinge_stiffness": rom.hinge_stiffness is not None}
     return Checked(dict(context.settings), digest=array_digest(rom_fields(rom)))
 
 
 @STAGES.stage("rom", title="the reduced-order model (Eq. 4-5)", check=_check_rom,
+              needs=lambda settings: ("rombuild",) if settings["source"] == FOM else (),
               output="rom.npz (the ROM's fields) and its sizes, names and Mach number", settings=(
-    Setting("source", "path", EXAMPLE, "ROM file (.npz or .mat), or 'example' for the built-in strip-theory example ROM",
-            keywords=(EXAMPLE,)),
+    Setting("source", "path", EXAMPLE, "ROM file (.npz or .mat), 'example' for the built-in strip-theory example ROM, "
+            "or 'fom' for the ROM the rombuild stage builds from the full-order model", keywords=(EXAMPLE, FOM)),
 ))
 def rom_stage(inputs: StageInputs) -> StageOutput:
-    from ..romfile import save_rom
+    from ..romfile import load_rom, save_rom
 
-    rom = inputs.facts["rom"]
+    source = inputs.settings["source"]
+    rom = load_rom(inputs.upstream["rombuild"].path("rom")) if source == FOM else inputs.facts["rom"]
     save_rom(rom, inputs.out / "rom.npz")
-    example = inputs.settings["source"] == EXAMPLE
+    kind = {EXAMPLE: "strip-theory example ROM", FOM: "ROM built from the FOM"}.get(source, "ROM file")
+    note = {EXAMPLE: EXAMPLE_ROM_NOTE, FOM: FOM_ROM_NOTE}.get(source, f"The ROM is read from {source}.")
     result = {
-        "source": inputs.settings["source"], "kind": "strip-theory example ROM" if example else "ROM file",
-        "note": EXAMPLE_ROM_NOTE if example else f"The ROM is read from {inputs.settings['source']}.",
+        "source": source, "kind": kind, "note": note,
         "n_fluid_states": rom.n_w, "n_modes": rom.n_m, "n_inputs": rom.n_i, "mach": rom.mach, "l_ref_m": rom.l_ref,
         "inputs": list(rom.input_names), "sensors": list(rom.sensor_names), "n_outputs": len(rom.output_names),
         "mode_names": list(rom.mode_names), "structural_damping": rom.structural_damping,
@@ -133,6 +114,10 @@ def _check_analyze(context: CheckContext) -> Checked:
             settings["mode"] = analysis.least_damped().index
         elif not 1 <= settings["mode"] <= len(analysis.modes):
             raise context.error("mode", f"expected a mode number from 1 to {len(analysis.modes)}, got {settings['mode']}")
+    elif signals_of(context) is not None and settings["mode"] is not None:
+        n = signals_of(context)["n_modes"]
+        if not 1 <= settings["mode"] <= n:
+            raise context.error("mode", f"expected an aeroelastic mode number from 1 to {n}, got {settings['mode']}")
     return Checked(settings)
 
 
@@ -151,7 +136,7 @@ def analyze_stage(inputs: StageInputs) -> StageOutput:
     s = inputs.settings
     inputs.progress(0, 4, "modes")
     analysis = open_loop_analysis(rom.dimensionalise(condition_of(inputs)))
-    mode = s["mode"]
+    mode = s["mode"] if s["mode"] is not None else analysis.least_damped().index
     result = residuals(analysis)
     ranking = result.ranking(mode, top=s["top"])
     check = impulse_check(result, mode, ranking[0].input, ranking[0].output) if analysis.mode(mode).eigenvalue != 0 else None

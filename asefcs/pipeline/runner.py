@@ -92,15 +92,16 @@ def run_pipeline(config: RunConfig, out: str | Path, *, force: bool = False, reg
         stage = registry[name]
         c = checked[name]
         sections = {s: config.section(s) for s in stage.reads}
-        key, key_inputs = stage_key(name, c.settings, sections, c.digest, {u: keys[u] for u in stage.requires})
+        upstream = stage.upstream(config.section(name))
+        key, key_inputs = stage_key(name, c.settings, sections, c.digest, {u: keys[u] for u in upstream})
         keys[name] = key
         started = time.perf_counter()
         with StageProgress(number, len(config.stages), name, stage.title, long=stage.long, stream=stream) as progress:
             entry = None if force else cache.lookup(name, key)
             if entry is None:
-                def produce(directory: Path, stage=stage, c=c, sections=sections, progress=progress):
+                def produce(directory: Path, stage=stage, c=c, sections=sections, progress=progress, upstream=upstream):
                     inputs = StageInputs(settings=c.settings, sections=sections,
-                                         upstream={u: entries[u].upstream for u in stage.requires}, facts=facts,
+                                         upstream={u: entries[u].upstream for u in upstream}, facts=facts,
                                          out=directory, work=work, progress=progress.update)
                     return stage.run(inputs)
 

@@ -14,6 +14,11 @@ design's target mode) and resolves settings whose default depends on them. A che
 New stages register themselves on :data:`STAGES` with :meth:`Registry.stage` (as decorator), after
 the stages they require; a stage that does not exist is simply not in the registry. Stages with
 ``fom=True`` produce full-order-model results and the report states the FOM's aerodynamics with them.
+
+Two hooks make the plan depend on the settings: ``needs(settings)`` names further upstream stages a
+stage needs with those settings (``rom`` with ``source = "fom"`` needs ``rombuild``), and
+``by_default(sections)`` says whether a stage belongs to the default plan (no ``[pipeline] stages``):
+the FOM stages do when the ROM is built from the FOM.
 """
 
 from __future__ import annotations
@@ -121,10 +126,17 @@ class Stage:
     reads: tuple[str, ...] = ()
     long: bool = False
     fom: bool = False
+    needs: Callable[[dict[str, Any]], tuple[str, ...]] | None = None
+    by_default: Callable[[dict[str, dict[str, Any]]], bool] | None = None
 
     @property
     def section(self) -> Section:
         return Section(self.name, self.title, self.settings)
+
+    def upstream(self, settings: dict[str, Any] | None) -> tuple[str, ...]:
+        """The stages whose outputs this one reads with ``settings``: ``requires`` and what ``needs`` adds."""
+        extra = () if self.needs is None or settings is None else tuple(self.needs(settings))
+        return self.requires + tuple(n for n in extra if n not in self.requires)
 
 
 def default_check(context: CheckContext) -> Checked:
@@ -171,11 +183,12 @@ class Registry:
         return stage
 
     def stage(self, name: str, *, title: str, output: str, settings=(), requires=(), reads=(), long=False, fom=False,
-              check: Callable[[CheckContext], Checked] = default_check):
+              check: Callable[[CheckContext], Checked] = default_check, needs=None, by_default=None):
         """Decorator: register the decorated function as the run of stage ``name``."""
         def register(run: Callable[[StageInputs], StageOutput]) -> Callable[[StageInputs], StageOutput]:
             self.add(Stage(name=name, title=title, output=output, settings=tuple(settings), run=run, check=check,
-                           requires=tuple(requires), reads=tuple(reads), long=long, fom=fom))
+                           requires=tuple(requires), reads=tuple(reads), long=long, fom=fom, needs=needs,
+                           by_default=by_default))
             return run
         return register
 
@@ -183,14 +196,23 @@ class Registry:
         """Shared sections first, then one per stage, in registry order."""
         return tuple(self._shared.values()) + tuple(s.section for s in self._stages.values())
 
-    def plan(self, requested) -> tuple[str, ...]:
-        """``requested`` with every upstream stage added, in registry (data-flow) order."""
+    def default_plan(self, sections: dict[str, dict[str, Any]]) -> tuple[str, ...]:
+        """The stages run when the config names none: every stage whose ``by_default`` accepts ``sections``."""
+        return tuple(n for n, s in self._stages.items() if s.by_default is None or s.by_default(sections))
+
+    def plan(self, requested, sections: dict[str, dict[str, Any]] | None = None) -> tuple[str, ...]:
+        """``requested`` with every upstream stage added (``requires``, and ``needs`` of the resolved
+        ``sections`` when given), in registry (data-flow) order."""
         wanted: set[str] = set()
+        order = list(self._stages)
 
         def add(name: str) -> None:
             if name not in wanted:
                 wanted.add(name)
-                for upstream in self._stages[name].requires:
+                stage = self._stages[name]
+                for upstream in stage.upstream(None if sections is None else sections.get(name)):
+                    if upstream not in self._stages or order.index(upstream) > order.index(name):
+                        raise ValueError(f"stage {name!r} needs {upstream!r}, which must be registered before it")
                     add(upstream)
 
         for name in requested:
@@ -205,5 +227,5 @@ class Registry:
         return other
 
 
-#: The stages of ``asefcs run``, registered by :mod:`.romstages` and :mod:`.fcsstages`.
+#: The stages of ``asefcs run``, registered by :mod:`.fomstages`, :mod:`.romstages`, :mod:`.fcsstages` and :mod:`.flighttest`.
 STAGES = Registry()

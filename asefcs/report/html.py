@@ -35,6 +35,11 @@ CAPTIONS = {
     "fig13": "Fig. 13: sensor response, FCS engaged at the dashed line (ROM)",
     "fig14": "Fig. 14: surface position with the position limit (ROM)",
     "fig15": "Fig. 15: surface rate with the rate limit (ROM)",
+    "fig18": "Fig. 18: nose lateral acceleration in the FOM, compiled FCS active from t = 0",
+    "fig19": "Fig. 19: aileron position (actuator output) in the FOM, FCS active",
+    "fig20": "Fig. 20: aileron rate (actuator output) in the FOM, FCS active; the rate limit acts on the command into the actuator",
+    "fig21": "Fig. 21: nose lateral acceleration in the FOM with and without the FCS",
+    "fig21b": "ROM against FOM from the same initial deflection, without and with the FCS",
 }
 
 _PAGE = jinja2.Environment(autoescape=True, undefined=jinja2.StrictUndefined).from_string("""<!DOCTYPE html>
@@ -198,6 +203,80 @@ def _verify(r: dict) -> list[dict]:
                    [(c["name"], c["against"], c["n_samples"], c["max_abs_error"], c["max_rel_error"], c["worst_signal"], c["passed"]) for c in r["cases"]])]
 
 
+def _fom(r: dict) -> list[dict]:
+    f = r["flow"]
+    blocks = [_text(f"{r['config']} on {r['structure']} ({r['dynamics']} structure), aerodynamics {r['aerodynamics']}: "
+                    f"U {f['speed_m_s']:.1f} m/s, ρ {f['rho_kg_m3']:.4g} kg/m³, Mach {f['mach']:g}; time step {r['dt_s'] * 1e3:.4g} ms "
+                    f"(convection rule), wake {r['wake_chords']:g} reference chords. Static equilibrium: CL {number(r['static']['CL'])}, "
+                    f"tip deflection {number(r['static']['tip_deflection_m'])} m.")]
+    blocks.append(_table("Full-order model", ("quantity", "value"), [
+        ("vortex-lattice panels", r["n_panels"]), ("lattice points", r["n_lattice_points"]),
+        ("surfaces (chordwise x spanwise)", ", ".join(f"{x['name']} {x['n_chord']}x{x['n_span']}" for x in r["surfaces"])),
+        ("structural modes", r["n_modes"]), ("structural coordinates", r["n_structural_coordinates"]),
+        ("control surfaces", ", ".join(r["inputs"])), ("sensor nodes (6 IMU signals each)", ", ".join(r["sensors"])),
+    ]))
+    blocks.append(_table("Structural modes (in vacuo)", ("mode", "f (Hz)", "symmetry", "kind"),
+                         [(m["index"], m["freq_hz"], m["symmetry"], m["kind"]) for m in r["modes"]]))
+    return blocks
+
+
+def _rombuild(r: dict) -> list[dict]:
+    return [_table("ROM built from the FOM", ("quantity", "value"), [
+        ("states: full-order linear / ROM", f"{r['full_order_states']} / {r['rom_states']}"),
+        ("fluid states (POD + fast lags)", f"{r['fluid_states']} ({r['pod_states']} POD)"), ("POD energy retained", r["pod_energy"]),
+        ("fluid ROM stable: max Re eig(−H̃)", r["fluid_max_real"]), ("Mach", r["mach"]),
+        ("modes", ", ".join(f"{n} ({s}, {f:.2f} Hz)" for n, s, f in zip(r["modes"], r["symmetry"], r["freq_hz_in_vacuo"]))),
+    ])]
+
+
+def _flight_test(r: dict) -> list[dict]:
+    osc, d, c = r["oscillation"], r["damping"], r["correlation"]
+    ident = d["identified"]
+    w, wo = r["with_fcs"], r["without_fcs"]
+    state = "PASSED" if r["passed"] else "NOT met"
+    blocks = [_text(f"{state}. Scenario: {r['scenario']}; initial deflection {r['ic_amplitude_m'] * 1e3:g} mm (largest nodal translation) "
+                    f"in mode {r['ic_mode']} ({r['ic_structural_mode']}); {r['t_end_s']:.2f} s in {r['steps']} steps of "
+                    f"{r['dt_s'] * 1e3:.4g} ms; the FCS is the {r['fcs']} (design {r['fcs_design_hash'][:16]}), engaged at t = 0 through "
+                    "asefcs_fcs_engage, one call per FOM step, output applied at the next step. The check is this run, the "
+                    "paper's; the simulate stage's scenario (engaged at 15 s into a large oscillation, rate-limited for seconds) "
+                    "is not it.")]
+    blocks.append(_table(f"{r['signal']} oscillation amplitude {osc['delay_s']:g} s after the FCS takes over ({osc['window_s']:g} s window)",
+                         ("quantity", "value", "required"), [
+        ("without FCS (m/s²)", osc["amplitude_without_fcs"], None), ("with FCS (m/s²)", osc["amplitude_with_fcs"], None),
+        ("reduction (without / with)", osc["reduction"], f"≥ {osc['min_reduction']:g}"),
+    ]))
+    blocks.append(_table(f"Damping of the target mode ({d['target_frequency_hz']:.3f} Hz) identified by {d['method']}",
+                         ("response", "f (Hz)", "ζ identified", "ζ design (continuous ROM loop)"), [
+        ("FOM without FCS", ident["fom_open"]["freq_hz"], ident["fom_open"]["damping"], d["design_open"]),
+        ("ROM without FCS", ident["rom_open"]["freq_hz"], ident["rom_open"]["damping"], d["design_open"]),
+        ("FOM with FCS", ident["fom_closed"]["freq_hz"], ident["fom_closed"]["damping"], d["design_closed"]),
+        ("ROM with FCS (sampled-data loop)", ident["rom_closed"]["freq_hz"], ident["rom_closed"]["damping"], d["design_closed"]),
+        ("FOM against ROM with FCS: relative difference", None, d["fom_closed_vs_rom_closed"], f"≤ {d['tolerance']:g}"),
+        ("FOM with FCS against the design: relative difference", None, d["fom_closed_vs_design_closed"], None),
+    ]))
+    lo, hi = d["closed_loop_window_s"]
+    blocks.append(_text(f"Closed-loop identification window {lo:.2f} s to {hi:.2f} s"
+                        + (" (the FCS's limits act within it: the loop is not linear there)." if d["limits_active_in_window"]
+                           else ", after the FCS's rate limit and saturation last acted.")))
+    blocks.append(_table("Aileron activity (position: the actuator output u/K_h the FCS applies)", ("quantity", "without FCS", "with FCS"), [
+        ("peak aileron position (deg)", wo["peak_deflection_deg"], w["peak_deflection_deg"]),
+        ("peak command after the limits (deg)", None, w["peak_command_deg"]),
+        ("peak aileron rate (deg/s)", wo["peak_rate_deg_s"], w["peak_rate_deg_s"]),
+        ("rate limit active", _interval(wo["rate_limit_active_s"], r["t_end_s"]), _interval(w["rate_limit_active_s"], r["t_end_s"])),
+        ("saturation active", _interval(wo["saturation_active_s"], r["t_end_s"]), _interval(w["saturation_active_s"], r["t_end_s"])),
+        ("peak hinge rotation of the structure (deg)", wo["peak_hinge_rotation_deg"], w["peak_hinge_rotation_deg"]),
+        ("limits: position (deg), rate (deg/s)", r["position_limit_deg"], r["rate_limit_deg_s"]),
+    ]))
+    t = r["run_time_s"]
+    blocks.append(_table("ROM-FOM agreement and run times", ("quantity", "without FCS", "with FCS"), [
+        (f"correlation of {r['signal']}, ROM against FOM", c["open"], c["closed"]),
+        ("FOM run wall time (s)", t["fom_without_fcs"], t["fom_with_fcs"]),
+        ("FOM steps per second", r["fom_steps_per_second"]["without_fcs"], r["fom_steps_per_second"]["with_fcs"]),
+        ("ROM runs, both (s)", t["rom_both"], None),
+    ]))
+    return blocks
+
+
 def generic_section(result: dict) -> list[dict]:
     """A stage without a renderer: its scalar numbers as a table."""
     rows = [(k, v) for k, v in result.items() if isinstance(v, (int, float, str, bool)) or v is None]
@@ -208,6 +287,7 @@ def generic_section(result: dict) -> list[dict]:
 SECTIONS: dict[str, Callable[[dict], list[dict]]] = {
     "rom": _rom, "analyze": _analyze, "flutter": _flutter, "design": _design,
     "survey": _survey, "simulate": _simulate, "verify": _verify,
+    "fom": _fom, "rombuild": _rombuild, "flight_test": _flight_test,
 }
 
 

@@ -11,8 +11,11 @@ Schema (``format`` ``asefcs-run-summary``, ``version`` 1):
   ``directory`` and ``files`` (label -> absolute path);
 * ``results``: the output numbers of each stage, by name (the ``result`` of :mod:`asefcs.pipeline.stages`);
 * ``key_numbers``: the headline numbers drawn from ``results`` (target-mode damping open and closed,
-  margins, flutter altitude, peak deflection, rate-limit interval, oscillation reduction, verify), for
-  a reader or a CI check; a number whose stage did not run is absent.
+  margins, flutter altitude, peak deflection, rate-limit interval, oscillation reduction, verify; from the
+  FOM stages the FOM's time step, the flight test's amplitudes with and without the FCS and their ratio,
+  the identified target-mode damping open and closed loop (FOM and ROM), the ROM-FOM correlations, peak
+  aileron deflection and rate-limit interval of both runs, the FOM run times), for a reader or a CI
+  check; a number whose stage did not run is absent.
 
 The HTML report (:mod:`.html`) is rendered from this object alone, so both hold the same numbers.
 """
@@ -69,6 +72,26 @@ def key_numbers(results: dict) -> dict:
             "oscillation_amplitude_after_engage": osc["amplitude_after_engage"],
             "oscillation_amplitude_at_end": osc["amplitude_at_end"],
             "oscillation_reduction": osc["reduction"],
+        })
+    fom = results.get("fom")
+    if fom is not None:
+        out.update({"fom_dt_s": fom["dt_s"], "fom_panels": fom["n_panels"], "fom_modes": fom["n_modes"]})
+    flight = results.get("flight_test")
+    if flight is not None:
+        osc, d, ident = flight["oscillation"], flight["damping"], flight["damping"]["identified"]
+        out.update({
+            "fom_amplitude_without_fcs": osc["amplitude_without_fcs"], "fom_amplitude_with_fcs": osc["amplitude_with_fcs"],
+            "fom_amplitude_ratio": osc["reduction"],
+            "fom_damping_open": ident["fom_open"]["damping"], "fom_damping_closed": ident["fom_closed"]["damping"],
+            "rom_damping_open_identified": ident["rom_open"]["damping"], "rom_damping_closed_identified": ident["rom_closed"]["damping"],
+            "fom_vs_rom_damping_difference": d["fom_closed_vs_rom_closed"], "fom_vs_design_damping_difference": d["fom_closed_vs_design_closed"],
+            "rom_fom_correlation_open": flight["correlation"]["open"], "rom_fom_correlation_closed": flight["correlation"]["closed"],
+            "fom_peak_deflection_deg_without_fcs": flight["without_fcs"]["peak_deflection_deg"],
+            "fom_peak_deflection_deg_with_fcs": flight["with_fcs"]["peak_deflection_deg"],
+            "fom_rate_limit_active_s_without_fcs": flight["without_fcs"]["rate_limit_active_s"],
+            "fom_rate_limit_active_s_with_fcs": flight["with_fcs"]["rate_limit_active_s"],
+            "fom_run_s_without_fcs": flight["run_time_s"]["fom_without_fcs"], "fom_run_s_with_fcs": flight["run_time_s"]["fom_with_fcs"],
+            "flight_test_passed": flight["passed"],
         })
     verify = results.get("verify")
     if verify is not None:
