@@ -34,20 +34,16 @@ def plot_flight_test(t: np.ndarray, series: dict, out: Path, *, signal: str, sur
     fig, ax = _axes(f"Fig. 18: {signal} in the FOM, FCS active from t = 0", f"{signal} (m/s²)")
     ax.plot(t, series["fom_closed"], lw=0.8, label="FOM, compiled FCS")
     files["fig18"] = _save(fig, ax, out / "fig18.png")
-    fig, ax = _axes("Fig. 19: aileron position in the FOM, FCS active", "deflection (deg)")
-    for k, name in enumerate(surfaces):
-        ax.plot(t, np.degrees(series["deflection_closed"][:, k]), lw=0.8, label=name)
-    if np.max(np.abs(series["deflection_closed"])) > 0.5 * position_limit:
-        for sign in (1, -1):
-            ax.axhline(sign * math.degrees(position_limit), color="k", ls=":", lw=0.8, label="position limit" if sign == 1 else None)
-    files["fig19"] = _save(fig, ax, out / "fig19.png")
-    fig, ax = _axes("Fig. 20: aileron rate in the FOM, FCS active", "rate (deg/s)")
-    for k, name in enumerate(surfaces):
-        ax.plot(t, np.degrees(series["rate_closed"][:, k]), lw=0.8, label=name)
-    if np.max(np.abs(series["rate_closed"])) > 0.5 * rate_limit:
-        for sign in (1, -1):
-            ax.axhline(sign * math.degrees(rate_limit), color="k", ls=":", lw=0.8, label="rate limit" if sign == 1 else None)
-    files["fig20"] = _save(fig, ax, out / "fig20.png")
+    for fig_id, title, ylabel, key, limit, limit_name in (
+            ("fig19", "Fig. 19: aileron position in the FOM, FCS active", "deflection (deg)", "deflection_closed", position_limit, "position limit"),
+            ("fig20", "Fig. 20: aileron rate in the FOM, FCS active", "rate (deg/s)", "rate_closed", rate_limit, "rate limit")):
+        fig, ax = _axes(title, ylabel)
+        for k, name in enumerate(surfaces):
+            ax.plot(t, np.degrees(series[key][:, k]), lw=0.8, label=name)
+        if np.max(np.abs(series[key])) > 0.5 * limit:  # the limit lines only where the signal comes near them
+            for sign in (1, -1):
+                ax.axhline(sign * math.degrees(limit), color="k", ls=":", lw=0.8, label=limit_name if sign == 1 else None)
+        files[fig_id] = _save(fig, ax, out / f"{fig_id}.png")
     fig, ax = _axes(f"Fig. 21: {signal} in the FOM with and without the FCS", f"{signal} (m/s²)")
     ax.plot(t, series["fom_open"], lw=0.8, color="tab:gray", label="without FCS")
     ax.plot(t, series["fom_closed"], lw=0.8, color="tab:blue", label="with FCS")
