@@ -31,6 +31,7 @@ from pathlib import Path
 
 import control
 import numpy as np
+import scipy.linalg
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
@@ -157,21 +158,36 @@ def _structural_box(loop: LoopPlant) -> tuple[float, float, float]:
     return x_low, 0.15 * abs(x_low), y_high
 
 
+def root_locus(open_loop: control.StateSpace, gains: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Poles, finite zeros and loci (one row of eigenvalues per gain) of 1 + g G(s) = 0 for a SISO
+    state space G = (A, B, C, D): under u = −g y the closed loop is A − B g/(1 + g D) C. Computed
+    from the state space (the zeros as the finite generalised eigenvalues of the system pencil),
+    not from the polynomials of G, whose coefficients overflow for a ROM of some hundred states."""
+    A, B, C, D = (np.atleast_2d(np.asarray(m, dtype=float)) for m in (open_loop.A, open_loop.B, open_loop.C, open_loop.D))
+    if B.shape[1] != 1 or C.shape[0] != 1:
+        raise ValueError(f"root locus of a SISO loop, got {C.shape[0]} outputs x {B.shape[1]} inputs")
+    n, d = A.shape[0], float(D[0, 0])
+    loci = np.array([np.linalg.eigvals(A - B @ C * (g / (1.0 + g * d))) for g in gains])
+    pencil = np.block([[A, B], [C, D]])
+    E = np.zeros_like(pencil)
+    E[:n, :n] = np.eye(n)
+    z = scipy.linalg.eigvals(pencil, E)
+    zeros = z[np.isfinite(z) & (np.abs(z) < 1e12)]
+    return np.linalg.eigvals(A), zeros, loci
+
+
 def _plot_root_locus(loop: LoopPlant, open_loop: control.StateSpace, report: LoopReport | None, path: Path, title: str) -> Path:
     """Root locus 1 + g G = 0 (G = P or K P): g up to 4 for the designed loop, up to 3/max|P| for the bare airframe."""
     grid = loop.frequency_grid()
     peak = float(np.max(np.abs(np.asarray(open_loop(1j * grid)).reshape(-1))))
     g_max = 4.0 if report is not None else 3.0 / peak
     gains = np.concatenate([[0.0], np.geomspace(g_max * 1e-4, g_max, 400)])
-    data = control.root_locus_map(open_loop, gains)
-    loci = np.asarray(data.loci)
+    poles, zeros, loci = root_locus(open_loop, gains)
     x_low, x_high, y_high = _structural_box(loop)
     figure = Figure(figsize=(9.5, 7.5))
     ax = figure.add_subplot(1, 1, 1)
-    # branches are drawn as points: root_locus_map does not keep a branch in one column through collisions
+    # branches are drawn as points: the eigenvalues of each gain come unsorted
     ax.plot(loci[1:].real.ravel(), loci[1:].imag.ravel(), ".", color="tab:blue", ms=1.6, label="locus")
-    poles = np.asarray(data.poles)
-    zeros = np.asarray(data.zeros)
     ax.plot(poles.real, poles.imag, "x", color="tab:red", ms=8, label="open-loop poles (g = 0)")
     ax.plot(zeros.real, zeros.imag, "o", mfc="none", color="k", ms=7, label="zeros")
     if report is not None:

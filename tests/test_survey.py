@@ -12,6 +12,7 @@ import scipy.linalg
 
 from asefcs.compensator import BandPassLeadLag
 from asefcs.loop import siso_plant
+from asefcs import survey as survey_module
 from asefcs.survey import FIGURES, damping_table, design_survey
 from test_design import ase_rom
 
@@ -67,3 +68,16 @@ def test_damping_numbers_agree_with_python_control_poles(survey):
     assert numbers["target_mode_damping_closed"] >= 0.05
     table = damping_table(survey.report)
     assert table.count("\n") == 2 + len(numbers["modes"]) - 1 and "(target)" in table
+
+
+def test_root_locus_from_the_state_space_matches_python_control():
+    """The survey's state-space root locus (asefcs.survey.root_locus) against python-control's
+    polynomial one on a system small enough for polynomials: loci, poles and zeros."""
+    G = control.ss(control.tf([2.0, 3.0, 40.0], [1.0, 0.4, 25.0, 2.0, 30.0])) * control.ss(control.tf([0.5, 1.0], [0.1, 1.0]))
+    gains = np.array([0.0, 0.3, 1.0, 4.0])
+    poles, zeros, loci = survey_module.root_locus(G, gains)
+    reference = control.root_locus_map(G, gains)
+    for ours, theirs in zip(loci, np.asarray(reference.loci)):
+        np.testing.assert_allclose(np.sort_complex(ours), np.sort_complex(theirs), rtol=1e-8, atol=1e-8)
+    np.testing.assert_allclose(np.sort_complex(poles), np.sort_complex(np.asarray(reference.poles)), rtol=1e-9)
+    np.testing.assert_allclose(np.sort_complex(zeros), np.sort_complex(np.asarray(reference.zeros)), rtol=1e-8)
