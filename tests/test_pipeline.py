@@ -209,3 +209,27 @@ def test_oscillation_amplitude_is_half_the_peak_to_peak_in_the_window():
     y = 0.3 + np.where(t < 1.0, 2.0, 0.5) * np.sin(2 * np.pi * 6.6 * t)
     assert oscillation_amplitude(t, y, 0.0, 1.0) == pytest.approx(2.0, rel=1e-3)
     assert oscillation_amplitude(t, y, 1.5, 1.0) == pytest.approx(0.5, rel=1e-3)
+
+
+def test_the_key_follows_the_code_not_only_the_version(tmp_path):
+    """A stage's key holds the fingerprint of the installed package (Python, templates, data, the kernel): an edit
+    or a rebuild without a new version number changes every key; byte-code caches do not."""
+    import asefcs
+    from asefcs.pipeline.cache import code_fingerprint, stage_key, tree_fingerprint
+
+    tree = tmp_path / "pkg"
+    (tree / "sub").mkdir(parents=True)
+    (tree / "a.py").write_text("x = 1\n")
+    (tree / "sub" / "b.rs").write_text("fn f() {}\n")
+    before = tree_fingerprint(tree)
+    (tree / "__pycache__").mkdir()
+    (tree / "__pycache__" / "a.cpython-311.pyc").write_bytes(b"\0")
+    assert tree_fingerprint(tree) == before
+    (tree / "a.py").write_text("x = 2\n")
+    assert tree_fingerprint(tree) != before
+    (tree / "a.py").write_text("x = 1\n")
+    assert tree_fingerprint(tree) == before
+    (tree / "sub" / "b.rs").rename(tree / "b.rs")
+    assert tree_fingerprint(tree) != before
+    _, inputs = stage_key("rom", {}, {}, None, {})
+    assert inputs["code"] == code_fingerprint() == tree_fingerprint(Path(asefcs.__file__).parent)

@@ -1,7 +1,7 @@
 """The stage cache of a run: each stage's output keyed by a hash of its inputs, under the run's output dir.
 
 The key of a stage is the SHA-256 of the canonical JSON of its inputs: the stage name, the asefcs
-version, its resolved settings, the shared sections it reads, the digest its check gave (content the
+version and the fingerprint of its code (:func:`code_fingerprint`), its resolved settings, the shared sections it reads, the digest its check gave (content the
 settings only name, such as the ROM's arrays) and the keys of its upstream stages, so a change
 anywhere upstream changes every key downstream of it and nothing else.
 
@@ -14,6 +14,7 @@ leaves nothing that looks complete; a directory without a readable ``output.json
 from __future__ import annotations
 
 import contextlib
+import functools
 import hashlib
 import json
 import math
@@ -67,9 +68,25 @@ def canonical(value: Any) -> str:
     return json.dumps(jsonable(value), sort_keys=True, separators=(",", ":"), allow_nan=False)
 
 
+def tree_fingerprint(root: Path) -> str:
+    """SHA-256 of every file under ``root`` by relative path and bytes, byte-code caches left out."""
+    h = hashlib.sha256()
+    for path in sorted(p for p in root.rglob("*") if p.is_file() and "__pycache__" not in p.parts and p.suffix != ".pyc"):
+        h.update(path.relative_to(root).as_posix().encode() + b"\0")
+        h.update(hashlib.sha256(path.read_bytes()).digest())
+    return h.hexdigest()
+
+
+@functools.lru_cache(maxsize=1)
+def code_fingerprint() -> str:
+    """:func:`tree_fingerprint` of the installed asefcs package: its Python, templates, data and the compiled kernel.
+    An edit or a rebuild without a new version number changes every key, so a cached output never outlives its code."""
+    return tree_fingerprint(Path(__file__).resolve().parents[1])
+
+
 def stage_key(stage: str, settings: dict, sections: dict, digest: str | None, upstream: dict[str, str]) -> tuple[str, dict]:
     """(key, key inputs) of a stage (module docstring)."""
-    inputs = {"stage": stage, "asefcs": __version__, "settings": settings, "sections": sections,
+    inputs = {"stage": stage, "asefcs": __version__, "code": code_fingerprint(), "settings": settings, "sections": sections,
               "digest": digest, "upstream": dict(sorted(upstream.items()))}
     return hashlib.sha256(canonical(inputs).encode()).hexdigest(), jsonable(inputs)
 
