@@ -94,7 +94,7 @@ class BandPassLeadLag:
 
 
 #: Range of the band-pass damping ζ_b: wide enough for a broad band-pass, bounded away from a lightly damped compensator.
-ZETA_B_RANGE = (0.08, 2.0)
+ZETA_B_RANGE = (0.02, 2.0)
 
 
 def lead_lag_pair(phase_rad: float, centre: float) -> tuple[float, float]:

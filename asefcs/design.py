@@ -4,7 +4,7 @@ Problem: on the loop plant P of :mod:`asefcs.loop` (surface command → actuator
 fed-back signal) find a compensator K of order n (default 5, the paper's) such that
 
 1. the target aeroelastic mode reaches the damping ratio ζ_req (default 0.05),
-2. no other aeroelastic mode loses damping (ζ_closed ≥ ζ_open),
+2. no other aeroelastic mode loses damping (ζ_closed ≥ ζ_open, up to ``loss_tolerance``),
 3. the closed loop is stable and adds no mode damped below min(ζ_req, the plant's least-damped
    non-aeroelastic mode),
 4. the loop keeps 6 dB gain and 45° phase margin at all its crossovers (MIL-F-9490D, flexible modes),
@@ -18,7 +18,10 @@ n − 2 lead/lag sections). Seeds come from first-order eigenvalue perturbation:
 of P with residue r_t = c x_t y_t b (Eq. 14-16 applied to P), the loop moves it by Δλ ≈ −K(λ_t) r_t, so
 a pure leftward shift Δλ = −Δζ |λ_t| needs K(λ_t) = Δζ |λ_t| / r_t: its phase −∠r_t is split between the
 lead/lag sections (and, in some seeds, a detuned band-pass), its magnitude sets k. Seeds differ in
-band-pass width and phase split; ``random_starts`` more are seeded perturbations of the best seed
+band-pass width and phase split. Where a near mode j has a residue r_j opposed to r_t (a compensator of
+nearly constant phase over both would push λ_j to the right: spillover, :func:`_opposed_neighbour`), one more
+seed centres a narrow band-pass between ω_t and ω_j, whose phase swings by about 127° from one to the other, so
+that both move left. ``random_starts`` more are seeded perturbations of the best seed
 (``numpy.random.default_rng(seed)``), and while no candidate meets every requirement up to
 ``max_restarts`` further perturbations are tried, so the result is deterministic. Each start is refined by
 Nelder-Mead on the exact closed-loop eigenvalues (modes identified by participation factors, as in
@@ -36,11 +39,12 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 from scipy.optimize import linear_sum_assignment, minimize
+from threadpoolctl import threadpool_limits
 
 from .analysis import damping_ratio, modal_decomposition
-from .compensator import BandPassLeadLag, lead_lag_pair
+from .compensator import ZETA_B_RANGE, BandPassLeadLag, lead_lag_pair
 from .errors import ConfigError
-from .loop import GAIN_MARGIN_DB, PHASE_MARGIN_DEG, LoopPlant, LoopReport, evaluate, loop_margins
+from .loop import DAMPING_TOLERANCE, GAIN_MARGIN_DB, PHASE_MARGIN_DEG, LoopPlant, LoopReport, evaluate, loop_margins
 
 DEFAULT_ORDER = 5
 DEFAULT_DAMPING = 0.05
@@ -50,10 +54,12 @@ _DAMPING_SLACK, _GM_SLACK_DB, _PM_SLACK_DEG = 0.01, 0.3, 1.5
 _PENALTY = 100.0
 #: A target residue below this fraction of the largest residue of P: the mode cannot be controlled through this loop.
 _UNCONTROLLABLE = 1e-8
-#: Closed-loop damping the optimiser keeps above each other mode's open-loop damping.
+#: Internal margin of the optimiser below the loss of damping the check allows each other mode.
 _LOSS_SLACK = 2e-6
 #: Scale of a loss of damping in the penalty (a loss of this size costs as much as missing the target by 100 %).
 _LOSS_SCALE = 1e-4
+#: Relative frequency spacing within which a mode of opposed residue gets a spillover seed (:func:`_seeds`).
+_NEIGHBOUR_SPACING = 0.15
 
 
 @dataclass(frozen=True, eq=False)
@@ -81,9 +87,12 @@ class Design:
 class _Problem:
     """The fast evaluation of one candidate: closed-loop eigenvalues, margins and effort on a fixed grid."""
 
-    def __init__(self, loop: LoopPlant, damping: float, gain_margin_db: float, phase_margin_deg: float):
+    def __init__(self, loop: LoopPlant, damping: float, gain_margin_db: float, phase_margin_deg: float,
+                 loss_tolerance: float = DAMPING_TOLERANCE):
         self.loop = loop
         self.damping = damping * (1.0 + _DAMPING_SLACK)
+        # a loss the optimiser allows: the check's tolerance less the same internal margin as at the default
+        self.allowed_loss = max(loss_tolerance, DAMPING_TOLERANCE) - DAMPING_TOLERANCE - _LOSS_SLACK
         self.gm, self.pm = gain_margin_db + _GM_SLACK_DB, phase_margin_deg + _PM_SLACK_DEG
         self.grid = loop.frequency_grid()
         self.P = loop.response(self.grid)
@@ -124,7 +133,7 @@ class _Problem:
         closed, rest = self.closed_modes(K)
         zeta = np.array([damping_ratio(l) for l in closed])
         violations = [(self.damping - zeta[self.target]) / self.damping]
-        violations += list((np.delete(self.open_damping - zeta, self.target) + _LOSS_SLACK) / _LOSS_SCALE)
+        violations += list((np.delete(self.open_damping - zeta, self.target) - self.allowed_loss) / _LOSS_SCALE)
         violations.append(100.0 * (float(np.max(np.concatenate([closed.real, rest.real]))) / self.loop.target_omega + 1e-6))
         if rest.size:
             violations += list((self.floor - np.array([damping_ratio(l) for l in rest])) / self.damping)
@@ -141,25 +150,25 @@ class _Problem:
         return effort, penalty
 
 
+def _loop_residues(loop: LoopPlant) -> tuple[np.ndarray, np.ndarray]:
+    """(λ, r): the poles of the loop plant P and their residues c x_j y_j b (Eq. 16 for the SISO loop plant)."""
+    p = loop.plant
+    lam, X, Y = modal_decomposition(np.asarray(p.A, dtype=float))
+    return lam, (np.asarray(p.C) @ X)[0] * (Y @ np.asarray(p.B))[:, 0]
+
+
 def _residue(loop: LoopPlant) -> tuple[complex, complex]:
-    """(λ_t, r_t): the target pole of P and its residue c x_t y_t b (Eq. 16 for the SISO loop plant)."""
-    p = loop.plant
-    lam, X, Y = modal_decomposition(np.asarray(p.A, dtype=float))
+    """(λ_t, r_t): the target pole of P and its residue."""
+    lam, r = _loop_residues(loop)
     j = int(np.argmin(np.abs(lam - loop.target_mode.eigenvalue)))
-    r = complex((np.asarray(p.C) @ X[:, j])[0] * (Y[j] @ np.asarray(p.B))[0])
-    return complex(lam[j]), r
-
-
-def _largest_residue(loop: LoopPlant) -> float:
-    p = loop.plant
-    lam, X, Y = modal_decomposition(np.asarray(p.A, dtype=float))
-    return float(np.max(np.abs((np.asarray(p.C) @ X)[0] * (Y @ np.asarray(p.B))[:, 0])))
+    return complex(lam[j]), complex(r[j])
 
 
 def _seeds(loop: LoopPlant, order: int, damping: float) -> list[tuple[BandPassLeadLag, float]]:
     """Deterministic seeds (module docstring), each with the sign of its gain."""
+    lam, r = _loop_residues(loop)
     lam_t, r_t = _residue(loop)
-    if abs(r_t) <= _UNCONTROLLABLE * _largest_residue(loop):
+    if abs(r_t) <= _UNCONTROLLABLE * float(np.max(np.abs(r))):
         mode = loop.target_mode
         raise ConfigError(f"mode {mode.index} ({mode.structural_name}, {mode.freq_hz:.3g} Hz) is neither excited by {loop.input_mix} "
                           f"nor seen by {loop.output_mix} (residue {abs(r_t):.3g}): choose another input or output", field="mode")
@@ -183,7 +192,42 @@ def _seeds(loop: LoopPlant, order: int, damping: float) -> list[tuple[BandPassLe
             unit = BandPassLeadLag(sign, omega_b, zeta_b, tuple(p[0] for p in pairs), tuple(p[1] for p in pairs))
             k = abs(wanted) / abs(complex(unit.response(np.array([lam_t]))[0]))
             seeds.append((BandPassLeadLag(sign * k, omega_b, zeta_b, unit.a, unit.b), sign))
+    neighbour = _opposed_neighbour(loop, wanted, lam, r) if n_sec else None
+    if neighbour is not None:
+        # Spillover seed: the band-pass centred between ω_t and the opposed neighbour ω_j, so narrow
+        # (ζ_b = |ω_j − ω_t| / (2 (ω_j + ω_t)), half the relative spacing) that its phase swings by about
+        # 2 atan(2) ≈ 127° from one mode to the other; the lead/lag sections give the rest of K(λ_t)'s phase.
+        w_j = neighbour
+        omega_b = math.sqrt(w_t * w_j)
+        zeta_b = max(abs(w_j - w_t) / (2.0 * (w_j + w_t)), 1.01 * ZETA_B_RANGE[0])
+        rest = wanted / complex(BandPassLeadLag(1.0, omega_b, zeta_b, (), ()).response(np.array([lam_t]))[0])
+        phi = math.atan2(rest.imag, rest.real)
+        s_j = 1.0
+        if abs(phi) > math.pi / 2:
+            s_j, phi = -1.0, phi - math.copysign(math.pi, phi)
+        pairs = [lead_lag_pair(max(min(phi / n_sec, 1.3), -1.3), w_t) for _ in range(n_sec)]
+        unit = BandPassLeadLag(s_j, omega_b, zeta_b, tuple(p[0] for p in pairs), tuple(p[1] for p in pairs))
+        k = abs(wanted) / abs(complex(unit.response(np.array([lam_t]))[0]))
+        seeds.append((BandPassLeadLag(s_j * k, omega_b, zeta_b, unit.a, unit.b), s_j))
     return seeds
+
+
+def _opposed_neighbour(loop: LoopPlant, wanted: complex, lam: np.ndarray, r: np.ndarray) -> float | None:
+    """ω (rad/s) of the aeroelastic mode j near the target (within :data:`_NEIGHBOUR_SPACING` in frequency) that a
+    compensator with K(λ_j) = K(λ_t) = ``wanted`` would take most damping from: first-order shift Δλ_j = −K r_j
+    with Re Δλ_j > 0, largest relative to the mode's own |Re λ_j|, r_j its residue (λ, r of :func:`_loop_residues`);
+    None if there is none."""
+    w_t = loop.target_omega
+    worst, found = 0.0, None
+    for mode in loop.open_loop.aeroelastic_modes:
+        lam_j = complex(mode.eigenvalue)
+        if mode.index == loop.target or abs(abs(lam_j) / w_t - 1.0) > _NEIGHBOUR_SPACING:
+            continue
+        j = int(np.argmin(np.abs(lam - lam_j)))
+        push = float((-wanted * r[j]).real) / abs(lam_j.real or 1e-300)
+        if push > worst:
+            worst, found = push, abs(lam_j.imag)
+    return found
 
 
 def design_compensator(
@@ -197,13 +241,24 @@ def design_compensator(
     seed: int = 0,
     max_evaluations: int = 500,
     max_restarts: int = 4,
+    loss_tolerance: float = DAMPING_TOLERANCE,
 ) -> Design:
-    """The automatic design of the module docstring on ``loop`` (:func:`asefcs.loop.siso_plant`)."""
+    """The automatic design of the module docstring on ``loop`` (:func:`asefcs.loop.siso_plant`); ``loss_tolerance``
+    as in :func:`asefcs.loop.evaluate`."""
     if not isinstance(order, int) or isinstance(order, bool) or not 2 <= order <= MAX_ORDER:
         raise ConfigError(f"expected a compensator order from 2 to {MAX_ORDER}, got {order!r}", field="order")
     if not (isinstance(damping, (int, float)) and 0.0 < damping < 1.0):
         raise ConfigError(f"expected a damping ratio between 0 and 1, got {damping!r}", field="damping")
-    problem = _Problem(loop, float(damping), float(gain_margin_db), float(phase_margin_deg))
+    with threadpool_limits(limits=1, user_api="blas"):
+        return _optimise(loop, order, float(damping), float(gain_margin_db), float(phase_margin_deg), random_starts, seed,
+                         max_evaluations, max_restarts, float(loss_tolerance))
+
+
+def _optimise(loop, order, damping, gain_margin_db, phase_margin_deg, random_starts, seed, max_evaluations, max_restarts,
+              loss_tolerance) -> Design:
+    """The body of :func:`design_compensator`. Its eigenproblems (about 130 states on the fighter) run fastest on one
+    BLAS thread: 7.2 ms per evaluation against 11.7 ms on two threads of a 2-core machine."""
+    problem = _Problem(loop, damping, gain_margin_db, phase_margin_deg, loss_tolerance)
     w_t = loop.target_omega
     scale = {}
 
@@ -226,7 +281,8 @@ def design_compensator(
         result = minimize(objective, result.x, args=(sign,), method="Nelder-Mead",
                           options={"maxfev": max_evaluations // 2, "xatol": 1e-5, "fatol": 1e-9, "adaptive": True})
         comp = BandPassLeadLag.from_vector(result.x, w_t, sign)
-        report = evaluate(loop, comp, damping=damping, gain_margin_db=gain_margin_db, phase_margin_deg=phase_margin_deg)
+        report = evaluate(loop, comp, damping=damping, gain_margin_db=gain_margin_db, phase_margin_deg=phase_margin_deg,
+                          loss_tolerance=loss_tolerance)
         return float(result.fun), comp, report
 
     planned = ranked[:2] + [restart() for _ in range(random_starts)]

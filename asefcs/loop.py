@@ -4,13 +4,21 @@ The loop plant
 --------------
 From the surface-deflection command c (rad, output of Comp) to the fed-back signal y (``nose.ay``, m/s²):
 
-.. math::  P(s) = M_y\,\bigl[S Z (sI - N)^{-1} G + S D\bigr]\,K_h\,T\,\mathrm{Act}(s)
+.. math::  P(s) = M_y\,\bigl[S Z (sI - N)^{-1} G + S D\bigr]\,K_h\,T\,\mathrm{Act}(s)\,e^{-\tau s}
 
 with N, G, Z, D of Eq. (8)-(11), S the IMU selection, K_h = diag(hinge stiffness) (N·m/rad, the hinge
 moment that holds a surface at its deflection, Fig. 2), T the allocation of the input mix (Eq. 17:
 T = [½, −½]ᵀ for ``ail_left-ail_right``) and M_y the output mix. Every surface has the same actuator,
 so diag(Act)·T = T·Act: one actuator in series gives the same input-output map (the other surfaces'
-common-mode actuator states are stable and unobservable). State order: q of Eq. (8), then the actuator.
+common-mode actuator states are stable and unobservable). State order: q of Eq. (8), the actuator,
+then the delay.
+
+τ is the sampled-data loop's delay (0 for a continuous design): an FCS sampled every Δt reads y_k
+and its output acts over [t_{k+1}, t_{k+2}) (one-step delay, :mod:`asefcs.sim`), which up to the
+Nyquist frequency is the delay τ = 1.5 Δt (one step, plus half a step of the zero-order hold). It
+enters as the Padé approximant of order :data:`DELAY_PADE_ORDER` (phase error 3e-5 rad at ωτ = 1,
+1.1e-3 rad at ωτ = 2). At the FOM's 2.02 ms it costs 14.6° at 13.4 Hz: without it a design on the ROM promises
+phase the sampled loop does not have.
 
 Negative feedback, Fig. 7 and docs/fcs.md (v = f − e): c = K(s)(r − y). Loop transfer function
 L = K P; closed-loop poles are the roots of 1 + L = 0, the eigenvalues of :func:`closed_loop`.
@@ -57,6 +65,8 @@ PHASE_MARGIN_DEG = 45.0
 DAMPING_TOLERANCE = 1e-6
 #: Default flight condition of the paper's design: 10,000 ft.
 DEFAULT_ALTITUDE_M = 3048.0
+#: Order of the Padé approximant of the sampled-data loop's delay (module docstring).
+DELAY_PADE_ORDER = 3
 
 
 @dataclass(frozen=True, eq=False)
@@ -74,6 +84,7 @@ class LoopPlant:
     open_loop: OpenLoopAnalysis
     target: int
     structural_states: tuple[tuple[int, int], ...]
+    delay: float = 0.0
 
     @property
     def target_mode(self):
@@ -114,11 +125,13 @@ def siso_plant(
     actuator: str | control.StateSpace = "seventh_order",
     hinge_stiffness: float | np.ndarray | None = None,
     altitude: float = DEFAULT_ALTITUDE_M,
+    delay: float = 0.0,
 ) -> LoopPlant:
     """The loop plant of the module docstring, targeting aeroelastic mode ``mode`` (1-based, :mod:`asefcs.analysis`).
 
     ``plant``: a ROM (dimensionalised at ``altitude`` m, ISA) or a dimensional system. ``hinge_stiffness``
     (N·m/rad, one value or one per ROM input) overrides the ROM's field; one of the two is needed.
+    ``delay``: τ (s) of the sampled-data loop, 1.5 sample times (:func:`sampled_delay`); 0 for a continuous loop.
     """
     system = plant.at_altitude(altitude) if isinstance(plant, Rom) else plant
     rom = system.rom
@@ -136,20 +149,45 @@ def siso_plant(
     b_g = system.G @ (k_h[:, None] * mix_in.allocation)
     c_g = mix_out.rows @ s @ system.Z
     d_g = mix_out.rows @ s @ system.D @ (k_h[:, None] * mix_in.allocation)
+    if not (math.isfinite(delay) and delay >= 0.0):
+        raise ConfigError(f"expected a delay of zero or more seconds, got {delay!r}", field="delay")
+    # command c → delay (states x_d) → actuator (x_a) → hinge moments → ROM (q)
     a_a, b_a, c_a, d_a = (np.asarray(m, dtype=float) for m in (act.A, act.B, act.C, act.D))
-    n_q, n_a = system.n_q, a_a.shape[0]
-    A = np.block([[system.N, b_g @ c_a], [np.zeros((n_a, n_q)), a_a]])
-    B = np.vstack([b_g @ d_a, b_a])
-    C = np.hstack([c_g, d_g @ c_a])
-    labels = control_labels(system.state_names) + [f"act.x{k}" for k in range(n_a)]
-    loop = control.ss(A, B, C, d_g @ d_a, inputs=["delta_cmd"], outputs=control_labels(mix_out.labels), states=control_labels(labels), name="loop_plant")
+    a_d, b_d, c_d, d_d = _pade_delay(delay)
+    n_q, n_a, n_d = system.n_q, a_a.shape[0], a_d.shape[0]
+    A = np.block([[system.N, b_g @ c_a, b_g @ d_a @ c_d],
+                  [np.zeros((n_a, n_q)), a_a, b_a @ c_d],
+                  [np.zeros((n_d, n_q + n_a)), a_d]])
+    B = np.vstack([b_g @ d_a @ d_d, b_a @ d_d, b_d])
+    C = np.hstack([c_g, d_g @ c_a, d_g @ d_a @ c_d])
+    labels = control_labels(system.state_names) + [f"act.x{k}" for k in range(n_a)] + [f"delay.x{k}" for k in range(n_d)]
+    loop = control.ss(A, B, C, d_g @ d_a @ d_d, inputs=["delta_cmd"], outputs=control_labels(mix_out.labels), states=control_labels(labels), name="loop_plant")
     n_w, n_m = rom.n_w, rom.n_m
     return LoopPlant(
         system=system, plant=loop, actuator=act, input_mix=mix_in.specs[0], output_mix=mix_out.specs[0],
         surfaces=tuple(n for n, w in zip(rom.input_names, mix_in.rows[0]) if w != 0.0),
         allocation=mix_in.allocation, hinge_stiffness=k_h, open_loop=analysis, target=int(mode),
-        structural_states=tuple((n_w + k, n_w + n_m + k) for k in range(n_m)),
+        structural_states=tuple((n_w + k, n_w + n_m + k) for k in range(n_m)), delay=float(delay),
     )
+
+
+def sampled_delay(sample_time: float) -> float:
+    """τ (s) of an FCS sampled every ``sample_time`` s with the one-step delay (module docstring): 1.5 samples."""
+    return 1.5 * float(sample_time)
+
+
+def _pade_delay(delay: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(A, B, C, D) of the Padé approximant of e^{−τs} (order :data:`DELAY_PADE_ORDER`); the identity for τ = 0.
+
+    Realised for τ = 1 and balanced (coefficients of order 10, eigenvector condition about 10), then scaled
+    to A/τ, B/τ: the companion form at τ = 3 ms has coefficients up to 4e9 and an ill-conditioned closed loop."""
+    if delay == 0.0:
+        return np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), np.ones((1, 1))
+    unit = control.tf2ss(*control.pade(1.0, DELAY_PADE_ORDER))
+    a, t = scipy.linalg.matrix_balance(np.asarray(unit.A, dtype=float))
+    b = np.linalg.solve(t, np.asarray(unit.B, dtype=float))
+    c = np.asarray(unit.C, dtype=float) @ t
+    return a / delay, b / delay, c, np.asarray(unit.D, dtype=float)
 
 
 def _hinge_stiffness(rom: Rom, override) -> np.ndarray:
@@ -286,7 +324,7 @@ class LoopReport:
         return {
             "input": loop.input_mix, "output": loop.output_mix, "surfaces": list(loop.surfaces),
             "altitude_m": condition.altitude, "pressure_pa": condition.pressure, "density_kg_m3": condition.density,
-            "target_mode": loop.target, "target_mode_frequency_hz": loop.target_mode.freq_hz,
+            "target_mode": loop.target, "target_mode_frequency_hz": loop.target_mode.freq_hz, "delay_s": loop.delay,
             "target_mode_damping_open": self.target_damping_open,
             "target_mode_damping_closed": self.target_damping_closed,
             "gain_margin_db": m.gain_margin_db, "phase_margin_deg": m.phase_margin_deg,
@@ -305,9 +343,13 @@ class LoopReport:
 
 
 def evaluate(loop: LoopPlant, compensator, *, damping: float | None = None,
-             gain_margin_db: float = GAIN_MARGIN_DB, phase_margin_deg: float = PHASE_MARGIN_DEG) -> LoopReport:
+             gain_margin_db: float = GAIN_MARGIN_DB, phase_margin_deg: float = PHASE_MARGIN_DEG,
+             loss_tolerance: float = DAMPING_TOLERANCE) -> LoopReport:
     """Damping of every mode open and closed, margins and control effort of ``compensator`` on ``loop``;
-    with ``damping`` the requirements of the design (target, no mode loses damping, margins, stability)."""
+    with ``damping`` the requirements of the design (target, no mode loses damping, margins, stability).
+
+    A mode other than the target "loses damping" when its damping ratio drops by more than ``loss_tolerance``
+    (at least :data:`DAMPING_TOLERANCE`): near-degenerate pairs of a ROM may move by round-off of the POD."""
     k = as_state_space(compensator)
     closed = closed_loop(loop, k)
     analysis = open_loop_analysis(closed, structural_states=loop.structural_states, structural_names=loop.system.rom.mode_names)
@@ -325,12 +367,13 @@ def evaluate(loop: LoopPlant, compensator, *, damping: float | None = None,
                         margins=margins, control_effort_h2=command_h2(closed) if stable else None, stable=stable)
     if damping is None:
         return report
-    others = [damping_ratio(lam) >= m.damping - DAMPING_TOLERANCE
-              for m, lam in zip(loop.open_loop.aeroelastic_modes, modes_closed) if m.index != loop.target]
+    tolerance = max(float(loss_tolerance), DAMPING_TOLERANCE)
+    losses = [m.damping - damping_ratio(lam) for m, lam in zip(loop.open_loop.aeroelastic_modes, modes_closed) if m.index != loop.target]
     req = {
         "damping_target": damping, "gain_margin_db": gain_margin_db, "phase_margin_deg": phase_margin_deg,
+        "loss_tolerance": tolerance, "largest_loss": max(losses, default=0.0),
         "target_met": report.target_damping_closed >= damping,
-        "no_mode_loses_damping": all(others),
+        "no_mode_loses_damping": max(losses, default=0.0) <= tolerance,
         "gain_margin_met": margins.gain_margin_db is None or margins.gain_margin_db >= gain_margin_db,
         "phase_margin_met": margins.phase_margin_deg is None or margins.phase_margin_deg >= phase_margin_deg,
         "closed_loop_stable": stable,

@@ -20,7 +20,8 @@ from asefcs.cli import main
 from asefcs.compensator import load_compensator
 from asefcs.design import design_compensator
 from asefcs.errors import ConfigError, DesignFileError
-from asefcs.loop import evaluate, siso_plant
+from asefcs.analysis import damping_ratio
+from asefcs.loop import evaluate, sampled_delay, siso_plant
 from asefcs.rom import Rom
 from asefcs.romfile import save_rom
 
@@ -109,6 +110,91 @@ def test_gain_feedback_alone_destabilises_per_first_order_perturbation(loop):
     k = 1e-3 * abs(lam_t) * 0.01 / abs(r_t)
     exact = evaluate(loop, control.ss([], [], [], [[k]])).modes_closed[loop.target - 1] - lam_t
     assert exact == pytest.approx(-k * r_t, rel=2e-2)
+
+
+def _sampled_loop_pole(loop, compensator: control.StateSpace, dt: float, near: complex) -> complex:
+    """The closed-loop pole nearest ``near`` of the sampled-data loop itself, as asefcs.sim times it: the plant (with
+    its actuator) by exact ZOH, the compensator by Tustin, its output applied one step later; s = ln(z)/dt."""
+    import scipy.signal
+
+    a, b, c, d = (np.asarray(m, dtype=float) for m in (loop.plant.A, loop.plant.B, loop.plant.C, loop.plant.D))
+    ad, bd, _, _, _ = scipy.signal.cont2discrete((a, b, c, d), dt, method="zoh")
+    ak, bk, ck, dk, _ = scipy.signal.cont2discrete(tuple(np.asarray(m, dtype=float) for m in (compensator.A, compensator.B, compensator.C, compensator.D)), dt,
+                                                    method="bilinear")
+    n, m = a.shape[0], ak.shape[0]
+    # state [x, x_K, u]: x' = A_d x + B_d u, x_K' = A_K x_K − B_K y, u' = C_K x_K − D_K y, y = C x + D u
+    closed = np.block([[ad, np.zeros((n, m)), bd], [-bk @ c, ak, -bk @ d], [-dk @ c, ck, -dk @ d]])
+    s = np.log(np.linalg.eigvals(closed).astype(complex)) / dt
+    return _nearest(s, near)
+
+
+def test_the_delay_is_a_pure_phase_lag_up_to_omega_tau_2(loop):
+    tau = 3e-3
+    delayed = siso_plant(ase_rom(), input_mix="ail_left-ail_right", output="nose.ay", mode=3, delay=tau)
+    w = np.geomspace(1.0, 2.0 / tau, 60)
+    ratio = delayed.response(w) / loop.response(w)
+    assert np.max(np.abs(np.abs(ratio) - 1.0)) < 1e-9
+    error = np.abs(np.angle(ratio * np.exp(1j * w * tau)))
+    assert np.max(error) < 1.2e-3 and np.max(error[w * tau <= 1.0]) < 3e-5
+    assert delayed.structural_states == loop.structural_states and delayed.delay == tau
+    with pytest.raises(ConfigError, match="delay"):
+        siso_plant(ase_rom(), input_mix="ail_left-ail_right", output="nose.ay", mode=3, delay=-1e-3)
+
+
+def test_with_the_sampled_delay_the_loop_predicts_the_sampled_closed_loop(loop, design):
+    """A design sampled every dt with the one-step delay sees τ = 1.5 dt of delay (19° at the target's 7 Hz for
+    dt = 5 ms). Evaluated on the loop with that delay the target's closed-loop pole is the sampled loop's; on the
+    continuous loop it is not."""
+    dt = 5e-3
+    k = design.compensator.state_space()
+    delayed = siso_plant(ase_rom(), input_mix="ail_left-ail_right", output="nose.ay", mode=3, delay=sampled_delay(dt))
+    continuous = design.report.modes_closed[loop.target - 1]
+    predicted = evaluate(delayed, k).modes_closed[loop.target - 1]
+    sampled = _sampled_loop_pole(loop, k, dt, predicted)
+    assert abs(predicted - sampled) < 0.1 * abs(continuous - sampled)
+    assert damping_ratio(predicted) == pytest.approx(damping_ratio(sampled), rel=0.02)
+    assert abs(damping_ratio(continuous) - damping_ratio(sampled)) > 0.05 * damping_ratio(sampled)
+
+
+def test_loss_tolerance_decides_whether_another_mode_loses_damping(loop):
+    """A pure gain moves every antisymmetric mode; the largest loss among the modes other than the target counts as
+    none up to ``loss_tolerance`` (at least asefcs.loop's 1e-6)."""
+    from asefcs.design import _residue
+
+    _, r_t = _residue(loop)
+    gains = [sign * scale * 1e-3 * abs(loop.target_mode.eigenvalue) / abs(r_t) for sign in (1.0, -1.0) for scale in (0.01, 0.1)]
+    loss, gain = max((evaluate(loop, control.ss([], [], [], [[k]]), damping=0.05).requirements["largest_loss"], k) for k in gains)
+    assert loss > 1e-5
+    compensator = control.ss([], [], [], [[gain]])
+    assert evaluate(loop, compensator, damping=0.05, loss_tolerance=2.0 * loss).requirements["no_mode_loses_damping"]
+    assert not evaluate(loop, compensator, damping=0.05, loss_tolerance=0.5 * loss).requirements["no_mode_loses_damping"]
+    assert not evaluate(loop, compensator, damping=0.05, loss_tolerance=0.0).requirements["no_mode_loses_damping"]
+
+
+def test_a_close_mode_of_opposed_residue_is_damped_not_driven():
+    """Spillover (the fighter's modes 8 and 11): the target at 7 Hz and a mode 8.6 % above it with half its residue
+    and the opposite phase. A compensator giving the target a leftward shift with the same K at both modes pushes
+    the other to the right (first order, Δλ = −K r); the design's spillover seed centres a band-pass narrower than
+    their spacing between them, and both gain damping with the margins kept."""
+    from dataclasses import replace
+
+    from asefcs.design import _loop_residues, _residue
+
+    rom = ase_rom(zeta_aero=(0.03, 0.02, 0.004, 0.003, 0.015), freq_hz=(3.0, 5.0, 7.0, 7.6, 12.0),
+                  antisymmetric=(False, False, True, True, False))
+    nose = rom.TsX.copy()
+    nose[1, 3] *= -0.5
+    loop = siso_plant(replace(rom, TsX=nose), input_mix="ail_left-ail_right", output="nose.ay", mode=3)
+    lam, r = _loop_residues(loop)
+    lam_t, r_t = _residue(loop)
+    r_j = complex(r[np.argmin(np.abs(lam - loop.open_loop.mode(4).eigenvalue))])
+    wanted = 0.01 * abs(lam_t) / r_t  # K(λ_t) for the shift Δλ_t = −0.01 |λ_t|
+    assert (-wanted * r_t).real < 0.0 < (-wanted * r_j).real, "one compensator phase damps the target and drives its neighbour"
+    design = design_compensator(loop, damping=0.02)
+    zeta = [damping_ratio(lam) for lam in design.report.modes_closed]
+    assert design.met and zeta[2] >= 0.02
+    assert zeta[3] > loop.open_loop.mode(4).damping
+    assert design.compensator.zeta_b < abs(loop.open_loop.mode(4).eigenvalue / lam_t - 1.0)
 
 
 def test_a_users_compensator_from_json_is_evaluated_like_the_object(tmp_path, loop, design):

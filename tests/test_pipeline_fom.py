@@ -116,16 +116,3 @@ def test_identified_damping_takes_the_pole_nearest_the_prediction():
         omega, found = identified_damping(t, y, dt, _pole(1.01 * w / (2 * math.pi), zeta), 0.0)
         assert found == pytest.approx(zeta, rel=0.02)
 
-
-def test_loss_tolerance_decides_whether_another_mode_loses_damping():
-    from asefcs.pipeline.fcsstages import _apply_loss_tolerance
-
-    def numbers(loss):
-        return {"target_mode": 2, "modes": [{"mode": 1}, {"mode": 2}, {"mode": 3}],
-                "damping_open": [0.01, 0.001, 0.02], "damping_closed": [0.01 - loss, 0.03, 0.02],
-                "requirements": {"target_met": True, "no_mode_loses_damping": False, "closed_loop_stable": True, "met": False}}
-
-    within, beyond = numbers(3e-5), numbers(8e-5)
-    assert _apply_loss_tolerance(within, 5e-5) and within["requirements"]["largest_loss"] == pytest.approx(3e-5)
-    assert not _apply_loss_tolerance(beyond, 5e-5) and not beyond["requirements"]["no_mode_loses_damping"]
-    assert not _apply_loss_tolerance(numbers(3e-5), 0.0), "the default tolerance is asefcs.loop's 1e-6"

@@ -31,7 +31,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--compensator", metavar="FILE", help="evaluate this compensator (JSON num/den or A/B/C/D) instead of designing one")
     parser.add_argument("--hinge-stiffness", help="surface hinge stiffness in N m/rad (default: the ROM's)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the optimiser's random starts (default 0)")
-    parser.add_argument("--sample-time", default="1ms", help="FCS sample time in the design file (default 1ms)")
+    parser.add_argument("--sample-time", default="1ms", help="FCS sample time (default 1ms); the design allows for its delay of 1.5 samples")
     parser.add_argument("--engage-time", default="15s", help="engage time in the design file (default 15s; 'none': from the start)")
     parser.add_argument("--rate-limit", default="100deg/s", help="surface rate limit (default 100deg/s)")
     parser.add_argument("--position-limit", default="25deg", help="surface position limit (default 25deg)")
@@ -46,14 +46,16 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from ..compensator import load_compensator
     from ..design import design_compensator
-    from ..loop import evaluate, siso_plant
+    from ..loop import evaluate, sampled_delay, siso_plant
     from ..survey import damping_table, design_survey
+    from ..units import parse_quantity
 
     rom = load_rom_argument(args.rom)
     condition = condition_from_args(args)
     hinge = None if args.hinge_stiffness is None else _positive(args.hinge_stiffness, "--hinge-stiffness")
+    dt = parse_quantity(args.sample_time, "time", field="--sample-time")
     loop = siso_plant(rom.dimensionalise(condition), input_mix=args.input, output=args.output, mode=args.mode,
-                      actuator=args.actuator, hinge_stiffness=hinge)
+                      actuator=args.actuator, hinge_stiffness=hinge, delay=sampled_delay(dt))
     if args.compensator is not None:
         compensator = load_compensator(args.compensator)
         report = evaluate(loop, compensator, damping=args.damping)
@@ -70,7 +72,7 @@ def run(args: argparse.Namespace) -> int:
         with atomic_write(out / "survey.json", "w") as handle:
             json.dump(_jsonable(numbers), handle, indent=2, allow_nan=False)
     if args.design_out is not None:
-        numbers["design_file"] = str(_write_design(args, rom, loop, report))
+        numbers["design_file"] = str(_write_design(args, rom, loop, report, dt))
     if args.json:
         print_json(numbers)
     else:
@@ -78,13 +80,12 @@ def run(args: argparse.Namespace) -> int:
     return 0 if report.met else 1
 
 
-def _write_design(args, rom, loop, report):
+def _write_design(args, rom, loop, report, dt):
     from ..designfile import save_design
     from ..fcs import Fcs
     from ..units import parse_quantity
 
     engage = None if args.engage_time.strip().lower() == "none" else parse_quantity(args.engage_time, "time", field="--engage-time")
-    dt = parse_quantity(args.sample_time, "time", field="--sample-time")
     prewarp = loop.target_omega if args.discretisation == "tustin" and loop.target_omega < math.pi / dt else None
     fcs = Fcs.siso(
         rom, input_mix=args.input, output=args.output, compensator=report.compensator, actuator=loop.actuator,

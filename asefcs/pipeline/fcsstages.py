@@ -125,22 +125,23 @@ def design_stage(inputs: StageInputs) -> StageOutput:
     from ..design import design_compensator
     from ..designfile import save_design
     from ..fcs import Fcs
-    from ..loop import evaluate, siso_plant
+    from ..loop import evaluate, sampled_delay, siso_plant
 
     s = inputs.settings
     rom = load_stage_rom(inputs)
     system = rom.dimensionalise(condition_of(inputs))
     mode = s["mode"] if s["mode"] is not None else open_loop_analysis(system).least_damped().index
-    loop = siso_plant(system, input_mix=s["input"], output=s["output"], mode=mode,
-                      actuator=s["actuator"], hinge_stiffness=s["hinge_stiffness"])
+    loop = siso_plant(system, input_mix=s["input"], output=s["output"], mode=mode, actuator=s["actuator"],
+                      hinge_stiffness=s["hinge_stiffness"], delay=sampled_delay(s["sample_time"]))
     if s["compensator"] is not None:
-        report = evaluate(loop, load_compensator(s["compensator"]), damping=s["damping"])
+        report = evaluate(loop, load_compensator(s["compensator"]), damping=s["damping"], loss_tolerance=s["loss_tolerance"])
         numbers = report.to_json()
         numbers["compensator"]["source"] = s["compensator"]
     else:
-        design = design_compensator(loop, order=s["order"], damping=s["damping"], seed=s["seed"], max_restarts=s["restarts"])
+        design = design_compensator(loop, order=s["order"], damping=s["damping"], seed=s["seed"], max_restarts=s["restarts"],
+                                    loss_tolerance=s["loss_tolerance"])
         report, numbers = design.report, design.to_json()
-    met = _apply_loss_tolerance(numbers, s["loss_tolerance"])
+    met = report.met
     prewarp = loop.target_omega if s["discretisation"] == "tustin" and loop.target_omega < math.pi / s["sample_time"] else None
     fcs = Fcs.siso(
         rom, input_mix=s["input"], output=s["output"], compensator=report.compensator, actuator=loop.actuator,
@@ -163,29 +164,14 @@ def design_stage(inputs: StageInputs) -> StageOutput:
     return StageOutput(numbers, {"design": "design.json", "compensator": "compensator.json"}, passed=met)
 
 
-def _apply_loss_tolerance(numbers: dict, tolerance: float) -> bool:
-    """The design's requirements with ``loss_tolerance``: a mode other than the target whose damping ratio drops by
-    at most ``tolerance`` does not count as losing damping (:func:`asefcs.loop.evaluate` allows 1e-6). Updates
-    ``numbers["requirements"]`` (adding the tolerance and the largest loss) and returns whether all are met."""
-    req = dict(numbers["requirements"])
-    target = numbers["target_mode"]
-    losses = [o - c for m, o, c in zip(numbers["modes"], numbers["damping_open"], numbers["damping_closed"]) if m["mode"] != target]
-    req["loss_tolerance"] = max(tolerance, DAMPING_TOLERANCE)
-    req["largest_loss"] = max(losses, default=0.0)
-    req["no_mode_loses_damping"] = req["largest_loss"] <= req["loss_tolerance"]
-    req["met"] = all(v for key, v in req.items() if isinstance(v, bool) and key != "met")
-    numbers["requirements"] = req
-    return bool(req["met"])
-
-
 def loop_of(inputs: StageInputs):
     """The loop plant of the upstream design, rebuilt from the stored ROM and the design's numbers."""
     from ..loop import siso_plant
 
     d = inputs.upstream["design"].result
     rom = load_stage_rom(inputs)
-    return rom, siso_plant(rom.dimensionalise(condition_of(inputs)), input_mix=d["input"], output=d["output"],
-                           mode=d["target_mode"], actuator=d["actuator"], hinge_stiffness=np.asarray(d["hinge_stiffness_n_m_rad"]))
+    return rom, siso_plant(rom.dimensionalise(condition_of(inputs)), input_mix=d["input"], output=d["output"], mode=d["target_mode"],
+                           actuator=d["actuator"], hinge_stiffness=np.asarray(d["hinge_stiffness_n_m_rad"]), delay=d["delay_s"])
 
 
 # -- survey ----------------------------------------------------------------------------------------

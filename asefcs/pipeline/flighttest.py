@@ -12,8 +12,8 @@ sample by sample.
 Numbers: the oscillation amplitude of the fed-back signal ``oscillation_delay`` after the FCS takes
 over (half the peak-to-peak over ``oscillation_window``), with and without the FCS, and their ratio;
 the damping of the target mode identified by the eigensystem realisation algorithm
-(:func:`asefcs.fom.identify_modes`, Juang & Pappa 1985) from the FOM's and the ROM's responses
-alike, open and closed loop, against the design's prediction; the correlation of the fed-back
+(:func:`asefcs.fom.identify_modes`, Juang & Pappa 1985) from the fed-back signal of the FOM and the
+ROM alike, open and closed loop, against the design's prediction; the correlation of the fed-back
 signal ROM against FOM, open and closed loop; peak aileron deflection and rate, the intervals in
 which the FCS's rate limit and saturation acted, and the wall time of each run. The stage passes
 when the amplitude is at least ``min_reduction`` times smaller with the FCS and the identified
@@ -47,8 +47,6 @@ IDENTIFY_DT = 0.008
 IDENTIFY_ORDER = 24
 IDENTIFY_START = 0.2
 IDENTIFY_MIN_WINDOW = 2.0
-#: Channels of the identification: the lateral and vertical accelerations of every sensor node.
-IDENTIFY_CHANNELS = ("ay", "az")
 
 
 def _check_flight(context: CheckContext) -> Checked:
@@ -211,15 +209,16 @@ def flight_test_stage(inputs: StageInputs) -> StageOutput:
     limits_in_window = start > float(t[-1]) - IDENTIFY_MIN_WINDOW
     if limits_in_window:
         start = IDENTIFY_START
-    channels = [i for i, o in enumerate(rom.output_names) if o.rsplit(".", 1)[1] in IDENTIFY_CHANNELS]
-    fom_channels = [model.sensor_names.index(rom.output_names[i]) for i in channels]
+    # The fed-back signal: the target mode was chosen for its largest residual there (Sec. IV.A). ERA on every
+    # sensor's ay/az, each at unit RMS, spends its order on modes the target's shape barely excites: on the
+    # fighter's 6 s run it put the ROM's closed-loop target at 0.0071 against the eigenvalue's 0.0076.
     target = next(m for m in design["modes"] if m["mode"] == design["target_mode"])
     near_open, near_closed = (_pole(target[f"freq_hz_{x}"], target[f"damping_{x}"]) for x in ("open", "closed"))
     ident = {
-        "fom_open": identified_damping(t, open_run.series["sensors"][:n, fom_channels], dt, near_open, IDENTIFY_START),
-        "fom_closed": identified_damping(t, closed_run.series["sensors"][:n, fom_channels], dt, near_closed, start),
-        "rom_open": identified_damping(t, rom_open_y[:n, channels], dt, near_open, IDENTIFY_START),
-        "rom_closed": identified_damping(t, rom_closed.outputs[:n, channels], dt, near_closed, start),
+        "fom_open": identified_damping(t, fom_open[:, None], dt, near_open, IDENTIFY_START),
+        "fom_closed": identified_damping(t, fom_closed[:, None], dt, near_closed, start),
+        "rom_open": identified_damping(t, rom_open[:, None], dt, near_open, IDENTIFY_START),
+        "rom_closed": identified_damping(t, rom_closed_y[:, None], dt, near_closed, start),
     }
     zeta = {key: value[1] for key, value in ident.items()}
     damping_error = abs(zeta["fom_closed"] - zeta["rom_closed"]) / abs(zeta["rom_closed"])
@@ -246,7 +245,7 @@ def flight_test_stage(inputs: StageInputs) -> StageOutput:
                     "fom_closed_vs_design_closed": abs(zeta["fom_closed"] - design["target_mode_damping_closed"]) / design["target_mode_damping_closed"],
                     "met": damping_error <= s["damping_tolerance"],
                     "closed_loop_window_s": [start, float(t[-1])], "limits_active_in_window": bool(limits_in_window),
-                    "method": f"ERA (order {IDENTIFY_ORDER}) on the {'/'.join(IDENTIFY_CHANNELS)} accelerations of every sensor node, "
+                    "method": f"ERA (order {IDENTIFY_ORDER}) on {signal}, "
                               f"decimated to {IDENTIFY_DT * 1e3:g} ms, from {IDENTIFY_START:g} s (open loop) or {IDENTIFY_START:g} s "
                               "after the FCS's limits last acted (closed loop)"},
         "correlation": {"open": correlation(fom_open, rom_open), "closed": correlation(fom_closed, rom_closed_y)},

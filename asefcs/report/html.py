@@ -154,7 +154,8 @@ def _design(r: dict) -> list[dict]:
     how = "automatic design" if r["automatic"] else f"compensator {r['compensator'].get('source')}"
     blocks = [_text(f"{r['input']} → {r['output']}, target mode {r['target_mode']} ({r['target_mode_frequency_hz']:.3f} Hz), "
                     f"order-{r['compensator']['order']} compensator ({how}), {r['actuator']} actuator; sample time "
-                    f"{r['sample_time_s'] * 1e3:g} ms, engaged at {r['engage_time_s']:g} s, rate limit {r['rate_limit_deg_s']:g} deg/s, "
+                    f"{r['sample_time_s'] * 1e3:g} ms (the design allows for the sampled loop's delay of {r['delay_s'] * 1e3:.3g} ms), "
+                    f"engaged at {r['engage_time_s']:g} s, rate limit {r['rate_limit_deg_s']:g} deg/s, "
                     f"position limit {r['position_limit_deg']:g} deg. Requirements " + ("met." if req.get("met") else "NOT met."))]
     blocks.append(_table("Stability margins (MIL-F-9490D: 6 dB, 45 deg); unbounded margins are a dash",
                          ("quantity", "value", "required", "met"), [
@@ -163,7 +164,8 @@ def _design(r: dict) -> list[dict]:
         ("min |1 + L|", r["stability_margin"], None, None),
         ("target damping", r["target_mode_damping_closed"], req.get("damping_target"), req.get("target_met")),
         ("closed loop stable", r["closed_loop_stable"], True, req.get("closed_loop_stable")),
-        ("no mode loses damping", req.get("no_mode_loses_damping"), True, req.get("no_mode_loses_damping")),
+        ("largest loss of damping of another mode", req.get("largest_loss"), f"≤ {req['loss_tolerance']:g}" if "loss_tolerance" in req else None,
+         req.get("no_mode_loses_damping")),
     ]))
     blocks.append(_table("Damping of every aeroelastic mode, open and closed loop", ("mode", "structural mode", "f open (Hz)", "ζ open", "f closed (Hz)", "ζ closed"),
                          [(f"{m['mode']}{' (target)' if m['mode'] == r['target_mode'] else ''}", m["structural_mode"], m["freq_hz_open"],
