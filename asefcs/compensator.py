@@ -93,7 +93,9 @@ class BandPassLeadLag:
                    a=tuple(float(v) for v in omega_t * np.exp(x[3:3 + m])), b=tuple(float(v) for v in omega_t * np.exp(x[3 + m:])))
 
 
-#: Range of the band-pass damping ζ_b: wide enough for a broad band-pass, bounded away from a lightly damped compensator.
+#: Range of the band-pass damping ζ_b: from narrow enough to separate two modes 8 % apart (a 90° phase swing between
+#: them needs ζ_b below half their relative spacing: the fighter's modes 8 and 11, :mod:`asefcs.design`) to a broad
+#: band-pass; the floor keeps the compensator's own poles clear of the lightly damped modes they are to damp.
 ZETA_B_RANGE = (0.02, 2.0)
 
 

@@ -20,8 +20,9 @@ a pure leftward shift Δλ = −Δζ |λ_t| needs K(λ_t) = Δζ |λ_t| / r_t: i
 lead/lag sections (and, in some seeds, a detuned band-pass), its magnitude sets k. Seeds differ in
 band-pass width and phase split. Where a near mode j has a residue r_j opposed to r_t (a compensator of
 nearly constant phase over both would push λ_j to the right: spillover, :func:`_opposed_neighbour`), one more
-seed centres a narrow band-pass between ω_t and ω_j, whose phase swings by about 127° from one to the other, so
-that both move left. ``random_starts`` more are seeded perturbations of the best seed
+seed (order ≥ 3) centres a narrow band-pass between ω_t and ω_j, whose phase swings by about 127° from one to
+the other, so that both move left. The two best seeds are refined, and the spillover seed always;
+``random_starts`` more are seeded perturbations of the best seed
 (``numpy.random.default_rng(seed)``), and while no candidate meets every requirement up to
 ``max_restarts`` further perturbations are tried, so the result is deterministic. Each start is refined by
 Nelder-Mead on the exact closed-loop eigenvalues (modes identified by participation factors, as in
@@ -44,7 +45,7 @@ from threadpoolctl import threadpool_limits
 from .analysis import damping_ratio, modal_decomposition
 from .compensator import ZETA_B_RANGE, BandPassLeadLag, lead_lag_pair
 from .errors import ConfigError
-from .loop import DAMPING_TOLERANCE, GAIN_MARGIN_DB, PHASE_MARGIN_DEG, LoopPlant, LoopReport, evaluate, loop_margins
+from .loop import DAMPING_TOLERANCE, GAIN_MARGIN_DB, PHASE_MARGIN_DEG, LoopPlant, LoopReport, check_loss_tolerance, evaluate, loop_margins
 
 DEFAULT_ORDER = 5
 DEFAULT_DAMPING = 0.05
@@ -54,7 +55,8 @@ _DAMPING_SLACK, _GM_SLACK_DB, _PM_SLACK_DEG = 0.01, 0.3, 1.5
 _PENALTY = 100.0
 #: A target residue below this fraction of the largest residue of P: the mode cannot be controlled through this loop.
 _UNCONTROLLABLE = 1e-8
-#: Internal margin of the optimiser below the loss of damping the check allows each other mode.
+#: The optimiser keeps each other mode's loss of damping this much plus :data:`~asefcs.loop.DAMPING_TOLERANCE` below
+#: the loss the check allows (at the default tolerance: a gain of at least 2e-6).
 _LOSS_SLACK = 2e-6
 #: Scale of a loss of damping in the penalty (a loss of this size costs as much as missing the target by 100 %).
 _LOSS_SCALE = 1e-4
@@ -164,21 +166,42 @@ def _residue(loop: LoopPlant) -> tuple[complex, complex]:
     return complex(lam[j]), complex(r[j])
 
 
-def _seeds(loop: LoopPlant, order: int, damping: float) -> list[tuple[BandPassLeadLag, float]]:
-    """Deterministic seeds (module docstring), each with the sign of its gain."""
+def _wanted(loop: LoopPlant, damping: float) -> tuple[complex, complex]:
+    """(λ_t, K(λ_t)): the target pole and the compensator value at it that shifts it leftward to about ``damping``
+    (first order, module docstring); a ConfigError if the loop neither excites nor sees the target."""
     lam, r = _loop_residues(loop)
     lam_t, r_t = _residue(loop)
     if abs(r_t) <= _UNCONTROLLABLE * float(np.max(np.abs(r))):
         mode = loop.target_mode
         raise ConfigError(f"mode {mode.index} ({mode.structural_name}, {mode.freq_hz:.3g} Hz) is neither excited by {loop.input_mix} "
                           f"nor seen by {loop.output_mix} (residue {abs(r_t):.3g}): choose another input or output", field="mode")
-    w_t = abs(lam_t.imag) or abs(lam_t)
     shift = max(damping - loop.target_mode.damping, 0.2 * damping) * abs(lam_t) * 1.05
-    wanted = shift / r_t  # K(λ_t)
-    psi = math.atan2(wanted.imag, wanted.real)
-    sign = 1.0
-    if abs(psi) > math.pi / 2:
-        sign, psi = -1.0, psi - math.copysign(math.pi, psi)
+    return lam_t, shift / r_t
+
+
+def _seeded(lam_t: complex, wanted: complex, omega_b: float, zeta_b: float, phase: float, n_sec: int,
+            sign: float) -> tuple[BandPassLeadLag, float]:
+    """The seed with this band-pass, ``phase`` (rad) split over ``n_sec`` equal lead/lag sections at ω_t and the gain
+    that makes K(λ_t) = ``wanted`` in magnitude, with the sign of its gain."""
+    w_t = abs(lam_t.imag) or abs(lam_t)
+    pairs = [lead_lag_pair(max(min(phase / n_sec, 1.3), -1.3), w_t) for _ in range(n_sec)] if n_sec else []
+    unit = BandPassLeadLag(sign, omega_b, zeta_b, tuple(p[0] for p in pairs), tuple(p[1] for p in pairs))
+    k = abs(wanted) / abs(complex(unit.response(np.array([lam_t]))[0]))
+    return BandPassLeadLag(sign * k, omega_b, zeta_b, unit.a, unit.b), sign
+
+
+def _split_sign(phase: float) -> tuple[float, float]:
+    """(sign, phase within ±90°): a phase beyond ±90° is the opposite sign of the gain and 180° less."""
+    if abs(phase) > math.pi / 2:
+        return -1.0, phase - math.copysign(math.pi, phase)
+    return 1.0, phase
+
+
+def _seeds(loop: LoopPlant, order: int, damping: float) -> list[tuple[BandPassLeadLag, float]]:
+    """Deterministic seeds (module docstring), each with the sign of its gain."""
+    lam_t, wanted = _wanted(loop, damping)
+    w_t = abs(lam_t.imag) or abs(lam_t)
+    sign, psi = _split_sign(math.atan2(wanted.imag, wanted.real))
     n_sec = order - 2
     seeds = []
     for zeta_b in (0.15, 0.4, 1.0):
@@ -187,36 +210,36 @@ def _seeds(loop: LoopPlant, order: int, damping: float) -> list[tuple[BandPassLe
             phi_bp = psi * detune_share
             t = 2.0 * zeta_b * math.tan(phi_bp)
             omega_b = w_t * (t + math.sqrt(t * t + 4.0)) / 2.0
-            phase_each = (psi - phi_bp) / n_sec if n_sec else 0.0
-            pairs = [lead_lag_pair(max(min(phase_each, 1.3), -1.3), w_t) for _ in range(n_sec)]
-            unit = BandPassLeadLag(sign, omega_b, zeta_b, tuple(p[0] for p in pairs), tuple(p[1] for p in pairs))
-            k = abs(wanted) / abs(complex(unit.response(np.array([lam_t]))[0]))
-            seeds.append((BandPassLeadLag(sign * k, omega_b, zeta_b, unit.a, unit.b), sign))
-    neighbour = _opposed_neighbour(loop, wanted, lam, r) if n_sec else None
-    if neighbour is not None:
-        # Spillover seed: the band-pass centred between ω_t and the opposed neighbour ω_j, so narrow
-        # (ζ_b = |ω_j − ω_t| / (2 (ω_j + ω_t)), half the relative spacing) that its phase swings by about
-        # 2 atan(2) ≈ 127° from one mode to the other; the lead/lag sections give the rest of K(λ_t)'s phase.
-        w_j = neighbour
-        omega_b = math.sqrt(w_t * w_j)
-        zeta_b = max(abs(w_j - w_t) / (2.0 * (w_j + w_t)), 1.01 * ZETA_B_RANGE[0])
-        rest = wanted / complex(BandPassLeadLag(1.0, omega_b, zeta_b, (), ()).response(np.array([lam_t]))[0])
-        phi = math.atan2(rest.imag, rest.real)
-        s_j = 1.0
-        if abs(phi) > math.pi / 2:
-            s_j, phi = -1.0, phi - math.copysign(math.pi, phi)
-        pairs = [lead_lag_pair(max(min(phi / n_sec, 1.3), -1.3), w_t) for _ in range(n_sec)]
-        unit = BandPassLeadLag(s_j, omega_b, zeta_b, tuple(p[0] for p in pairs), tuple(p[1] for p in pairs))
-        k = abs(wanted) / abs(complex(unit.response(np.array([lam_t]))[0]))
-        seeds.append((BandPassLeadLag(s_j * k, omega_b, zeta_b, unit.a, unit.b), s_j))
+            seeds.append(_seeded(lam_t, wanted, omega_b, zeta_b, psi - phi_bp, n_sec, sign))
     return seeds
 
 
-def _opposed_neighbour(loop: LoopPlant, wanted: complex, lam: np.ndarray, r: np.ndarray) -> float | None:
+def _spillover_seed(loop: LoopPlant, order: int, damping: float) -> tuple[BandPassLeadLag, float] | None:
+    """The spillover seed (module docstring), or None when no near mode would lose damping or ``order`` < 3.
+
+    The band-pass is centred between ω_t and the opposed neighbour ω_j, so narrow (ζ_b = |ω_j − ω_t| / (2 (ω_j + ω_t)),
+    a quarter of their relative spacing) that its phase swings by about 2 atan(2) ≈ 127° from one mode to the other;
+    the lead/lag sections give the rest of K(λ_t)'s phase."""
+    n_sec = order - 2
+    if n_sec < 1:
+        return None
+    lam_t, wanted = _wanted(loop, damping)
+    w_j = _opposed_neighbour(loop, wanted)
+    if w_j is None:
+        return None
+    w_t = abs(lam_t.imag) or abs(lam_t)
+    omega_b = math.sqrt(w_t * w_j)
+    zeta_b = max(abs(w_j - w_t) / (2.0 * (w_j + w_t)), 1.01 * ZETA_B_RANGE[0])
+    rest = wanted / complex(BandPassLeadLag(1.0, omega_b, zeta_b, (), ()).response(np.array([lam_t]))[0])
+    sign, phase = _split_sign(math.atan2(rest.imag, rest.real))
+    return _seeded(lam_t, wanted, omega_b, zeta_b, phase, n_sec, sign)
+
+
+def _opposed_neighbour(loop: LoopPlant, wanted: complex) -> float | None:
     """ω (rad/s) of the aeroelastic mode j near the target (within :data:`_NEIGHBOUR_SPACING` in frequency) that a
-    compensator with K(λ_j) = K(λ_t) = ``wanted`` would take most damping from: first-order shift Δλ_j = −K r_j
-    with Re Δλ_j > 0, largest relative to the mode's own |Re λ_j|, r_j its residue (λ, r of :func:`_loop_residues`);
-    None if there is none."""
+    compensator with K(λ_j) = K(λ_t) = ``wanted`` would take most damping ratio from: first-order shift Δλ_j = −K r_j
+    (r_j its residue, :func:`_loop_residues`), loss Re Δλ_j / |λ_j| > 0; None if there is none."""
+    lam, r = _loop_residues(loop)
     w_t = loop.target_omega
     worst, found = 0.0, None
     for mode in loop.open_loop.aeroelastic_modes:
@@ -224,9 +247,9 @@ def _opposed_neighbour(loop: LoopPlant, wanted: complex, lam: np.ndarray, r: np.
         if mode.index == loop.target or abs(abs(lam_j) / w_t - 1.0) > _NEIGHBOUR_SPACING:
             continue
         j = int(np.argmin(np.abs(lam - lam_j)))
-        push = float((-wanted * r[j]).real) / abs(lam_j.real or 1e-300)
-        if push > worst:
-            worst, found = push, abs(lam_j.imag)
+        loss = float((-wanted * r[j]).real) / abs(lam_j)
+        if loss > worst:
+            worst, found = loss, abs(lam_j.imag)
     return found
 
 
@@ -249,6 +272,7 @@ def design_compensator(
         raise ConfigError(f"expected a compensator order from 2 to {MAX_ORDER}, got {order!r}", field="order")
     if not (isinstance(damping, (int, float)) and 0.0 < damping < 1.0):
         raise ConfigError(f"expected a damping ratio between 0 and 1, got {damping!r}", field="damping")
+    check_loss_tolerance(loss_tolerance)
     with threadpool_limits(limits=1, user_api="blas"):
         return _optimise(loop, order, float(damping), float(gain_margin_db), float(phase_margin_deg), random_starts, seed,
                          max_evaluations, max_restarts, float(loss_tolerance))
@@ -266,11 +290,14 @@ def _optimise(loop, order, damping, gain_margin_db, phase_margin_deg, random_sta
         effort, penalty = problem.cost(BandPassLeadLag.from_vector(x, w_t, sign))
         return effort / scale["effort"] + _PENALTY * penalty
 
-    starts = [(s.to_vector(w_t), sign) for s, sign in _seeds(loop, order, float(damping))]
+    spillover = _spillover_seed(loop, order, damping)
+    starts = [(s.to_vector(w_t), sign) for s, sign in _seeds(loop, order, damping) + ([spillover] if spillover else [])]
     scale["effort"] = max(min(problem.cost(BandPassLeadLag.from_vector(x, w_t, sg))[0] for x, sg in starts), 1e-300)
     ranked = sorted(starts, key=lambda s: objective(*s))
     rng = np.random.default_rng(seed)
     best_x, best_sign = ranked[0]
+    # the two best seeds are refined, and the spillover seed always: its narrow band-pass may rank low unrefined
+    planned = ranked[:2] + ([starts[-1]] if spillover and not any(s is starts[-1] for s in ranked[:2]) else [])
 
     def restart() -> tuple[np.ndarray, float]:
         return best_x + rng.normal(scale=0.3, size=best_x.size), best_sign
@@ -285,7 +312,7 @@ def _optimise(loop, order, damping, gain_margin_db, phase_margin_deg, random_sta
                           loss_tolerance=loss_tolerance)
         return float(result.fun), comp, report
 
-    planned = ranked[:2] + [restart() for _ in range(random_starts)]
+    planned += [restart() for _ in range(random_starts)]
     candidates = [refine(x0, sign) for x0, sign in planned]
     # Until a candidate meets every requirement, more seeded restarts (deterministic, at most max_restarts).
     while not any(c[2].met for c in candidates) and len(candidates) < len(planned) + max_restarts:

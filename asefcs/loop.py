@@ -16,7 +16,7 @@ then the delay.
 τ is the sampled-data loop's delay (0 for a continuous design): an FCS sampled every Δt reads y_k
 and its output acts over [t_{k+1}, t_{k+2}) (one-step delay, :mod:`asefcs.sim`), which up to the
 Nyquist frequency is the delay τ = 1.5 Δt (one step, plus half a step of the zero-order hold). It
-enters as the Padé approximant of order :data:`DELAY_PADE_ORDER` (phase error 3e-5 rad at ωτ = 1,
+enters as the Padé approximant of order :data:`DELAY_PADE_ORDER` (phase error 1e-5 rad at ωτ = 1,
 1.1e-3 rad at ωτ = 2). At the FOM's 2.02 ms it costs 14.6° at 13.4 Hz: without it a design on the ROM promises
 phase the sampled loop does not have.
 
@@ -204,7 +204,7 @@ def _hinge_stiffness(rom: Rom, override) -> np.ndarray:
 def closed_loop(loop: LoopPlant, compensator) -> control.StateSpace:
     """The loop of Fig. 7 closed with c = K(−y − n) and command u = c + r_u.
 
-    State [q, actuator, compensator]; inputs ``r_u`` (external input added at the command: Fig. 10's
+    State [q, actuator, delay, compensator]; inputs ``r_u`` (external input added at the command: Fig. 10's
     input) and ``n_y`` (sensor noise); outputs y, the compensator output ``c`` and the command ``u``.
     """
     k = as_state_space(compensator)
@@ -367,7 +367,7 @@ def evaluate(loop: LoopPlant, compensator, *, damping: float | None = None,
                         margins=margins, control_effort_h2=command_h2(closed) if stable else None, stable=stable)
     if damping is None:
         return report
-    tolerance = max(float(loss_tolerance), DAMPING_TOLERANCE)
+    tolerance = max(check_loss_tolerance(loss_tolerance), DAMPING_TOLERANCE)
     losses = [m.damping - damping_ratio(lam) for m, lam in zip(loop.open_loop.aeroelastic_modes, modes_closed) if m.index != loop.target]
     req = {
         "damping_target": damping, "gain_margin_db": gain_margin_db, "phase_margin_deg": phase_margin_deg,
@@ -380,6 +380,13 @@ def evaluate(loop: LoopPlant, compensator, *, damping: float | None = None,
     }
     req["met"] = all(v for key, v in req.items() if isinstance(v, bool))
     return LoopReport(**{**report.__dict__, "requirements": req})
+
+
+def check_loss_tolerance(value) -> float:
+    """``value`` as a float if it is a finite damping ratio ≥ 0 (a ``loss_tolerance``), else a ConfigError."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0.0:
+        raise ConfigError(f"expected a finite damping ratio of zero or more, got {value!r}", field="loss_tolerance")
+    return float(value)
 
 
 def command_h2(closed: control.StateSpace) -> float | None:

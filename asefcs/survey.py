@@ -3,8 +3,8 @@ r"""The design survey of section IV.B, the paper's Figs. 6 and 8-12, with its nu
 :func:`design_survey` takes a loop plant (:func:`asefcs.loop.siso_plant`) and a compensator and gives
 
 * Fig. 6  ``fig06_bare_airframe_root_locus.png``: root locus of the bare flexible airframe with the
-  actuator under gain feedback c = −k y, k ≥ 0 (python-control ``root_locus_map``), detail around
-  the structural modes;
+  actuator (and the sampled loop's delay, if the loop plant has one) under gain feedback c = −k y,
+  k ≥ 0 (python-control ``root_locus_map``), detail around the structural modes;
 * Fig. 8  ``fig08_closed_loop_root_locus.png``: root locus of the designed loop g·K·P, g ≥ 0, with the
   design point g = 1 marked;
 * Fig. 9  ``fig09_initial_condition_response.png``: open- and closed-loop response from an initial
@@ -120,7 +120,8 @@ def design_survey(loop: LoopPlant, compensator, out_dir: str | os.PathLike | Non
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
         figures["fig06"] = _plot_root_locus(loop, control.ss(loop.plant), None, out / FIGURES["fig06"],
-                                            "Fig. 6: bare flexible airframe with actuator, gain feedback c = −k y")
+                                            "Fig. 6: bare flexible airframe with actuator" + (" and delay" if loop.delay else "")
+                                            + ", gain feedback c = −k y")
         figures["fig08"] = _plot_root_locus(loop, control.series(k, loop.plant), report, out / FIGURES["fig08"],
                                             "Fig. 8: system (plant and compensator) root locus, g·K·P")
         figures["fig09"] = _plot_initial_condition(loop, ic, out / FIGURES["fig09"])

@@ -15,12 +15,12 @@ import control
 import numpy as np
 import pytest
 
+from asefcs.analysis import damping_ratio
 from asefcs.atmosphere import isa
 from asefcs.cli import main
 from asefcs.compensator import load_compensator
 from asefcs.design import design_compensator
 from asefcs.errors import ConfigError, DesignFileError
-from asefcs.analysis import damping_ratio
 from asefcs.loop import evaluate, sampled_delay, siso_plant
 from asefcs.rom import Rom
 from asefcs.romfile import save_rom
@@ -169,6 +169,16 @@ def test_loss_tolerance_decides_whether_another_mode_loses_damping(loop):
     assert evaluate(loop, compensator, damping=0.05, loss_tolerance=2.0 * loss).requirements["no_mode_loses_damping"]
     assert not evaluate(loop, compensator, damping=0.05, loss_tolerance=0.5 * loss).requirements["no_mode_loses_damping"]
     assert not evaluate(loop, compensator, damping=0.05, loss_tolerance=0.0).requirements["no_mode_loses_damping"]
+    # the optimiser aims the same internal margin (3e-6) below whatever the check allows
+    from asefcs.design import _Problem
+
+    assert _Problem(loop, 0.05, 6.0, 45.0, 5e-5).allowed_loss == pytest.approx(5e-5 - 3e-6)
+    assert _Problem(loop, 0.05, 6.0, 45.0).allowed_loss == pytest.approx(-2e-6)
+    for bad in (float("nan"), -1e-5, "5e-5"):
+        with pytest.raises(ConfigError, match="loss_tolerance"):
+            evaluate(loop, compensator, damping=0.05, loss_tolerance=bad)
+        with pytest.raises(ConfigError, match="loss_tolerance"):
+            design_compensator(loop, loss_tolerance=bad)
 
 
 def test_a_close_mode_of_opposed_residue_is_damped_not_driven():
@@ -220,10 +230,11 @@ def test_uncontrollable_target_and_bad_arguments_are_user_errors(loop):
 
 def test_example_rom_acceptance():
     """Issue 3 acceptance: on the example ROM the automatic design damps the paper's 4th mode to 0.05 with
-    6 dB / 45° at every crossover and no mode losing damping (differential aileron, nose.ay, 10,000 ft)."""
+    6 dB / 45° at every crossover and no mode losing damping (differential aileron, nose.ay, 10,000 ft), for the FCS
+    sampled at 1 ms (the shipped design's)."""
     from asefcs.examplerom import build_example_rom
 
-    example = siso_plant(build_example_rom(), input_mix="ail_left-ail_right", output="nose.ay", mode=4)
+    example = siso_plant(build_example_rom(), input_mix="ail_left-ail_right", output="nose.ay", mode=4, delay=sampled_delay(1e-3))
     report = design_compensator(example).report
     assert report.target_damping_closed >= 0.05
     assert report.margins.gain_margin_db is None or report.margins.gain_margin_db >= 6.0
@@ -248,6 +259,7 @@ def test_cli_design_json_keys_and_design_file(rom_file, tmp_path, capsys):
                 "damping_open", "damping_closed", "modes"):
         assert key in numbers
     assert len(numbers["damping_open"]) == len(numbers["damping_closed"]) == 5
+    assert numbers["delay_s"] == pytest.approx(1.5e-3), "the default 1 ms FCS's delay of 1.5 samples"
     assert numbers["target_mode_damping_closed"] >= 0.05
     from asefcs.designfile import load_design
 

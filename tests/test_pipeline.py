@@ -63,6 +63,7 @@ def test_fcs_damps_the_target_mode_to_the_requested_damping_with_margins(demo_ru
     assert design["gain_margin_db"] is None or design["gain_margin_db"] >= 6.0
     assert design["phase_margin_deg"] is None or design["phase_margin_deg"] >= 45.0
     assert design["closed_loop_stable"]
+    assert design["delay_s"] == pytest.approx(1.5 * design["sample_time_s"]), "designed for the sampled loop's delay"
     for mode in design["modes"]:
         if mode["mode"] != target:  # no other mode loses damping (within the design's tolerance)
             assert mode["damping_closed"] >= mode["damping_open"] - requested["loss_tolerance"]

@@ -115,4 +115,3 @@ def test_identified_damping_takes_the_pole_nearest_the_prediction():
     for zeta in (0.02, 0.06):
         omega, found = identified_damping(t, y, dt, _pole(1.01 * w / (2 * math.pi), zeta), 0.0)
         assert found == pytest.approx(zeta, rel=0.02)
-

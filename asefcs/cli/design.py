@@ -19,6 +19,7 @@ from .common import _jsonable, add_condition_arguments, add_rom_argument, condit
 def register(subparsers: argparse._SubParsersAction) -> None:
     from ..actuators import ACTUATORS
     from ..design import DEFAULT_DAMPING, DEFAULT_ORDER
+    from ..loop import DAMPING_TOLERANCE
 
     parser = subparsers.add_parser("design", help="design a SISO oscillation-reduction compensator (Figs. 6-12)", description=__doc__)
     add_rom_argument(parser)
@@ -31,6 +32,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--compensator", metavar="FILE", help="evaluate this compensator (JSON num/den or A/B/C/D) instead of designing one")
     parser.add_argument("--hinge-stiffness", help="surface hinge stiffness in N m/rad (default: the ROM's)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the optimiser's random starts (default 0)")
+    parser.add_argument("--loss-tolerance", type=float, default=DAMPING_TOLERANCE,
+                        help=f"a loss of damping ratio of another mode up to this counts as none (default {DAMPING_TOLERANCE:g})")
     parser.add_argument("--sample-time", default="1ms", help="FCS sample time (default 1ms); the design allows for its delay of 1.5 samples")
     parser.add_argument("--engage-time", default="15s", help="engage time in the design file (default 15s; 'none': from the start)")
     parser.add_argument("--rate-limit", default="100deg/s", help="surface rate limit (default 100deg/s)")
@@ -58,11 +61,11 @@ def run(args: argparse.Namespace) -> int:
                       actuator=args.actuator, hinge_stiffness=hinge, delay=sampled_delay(dt))
     if args.compensator is not None:
         compensator = load_compensator(args.compensator)
-        report = evaluate(loop, compensator, damping=args.damping)
+        report = evaluate(loop, compensator, damping=args.damping, loss_tolerance=args.loss_tolerance)
         numbers = report.to_json()
         numbers["compensator"]["source"] = args.compensator
     else:
-        design = design_compensator(loop, order=args.order, damping=args.damping, seed=args.seed)
+        design = design_compensator(loop, order=args.order, damping=args.damping, seed=args.seed, loss_tolerance=args.loss_tolerance)
         compensator, report = design.compensator.state_space(), design.report
         numbers = design.to_json()
     out = output_dir(args.survey)

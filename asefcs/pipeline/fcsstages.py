@@ -110,7 +110,8 @@ def _check_design(context: CheckContext) -> Checked:
             "(asefcs.design; each costs as much as a start)", quick=0),
     Setting("compensator", "path", None, "your compensator (JSON num/den or A/B/C/D) to evaluate instead of the automatic design"),
     Setting("hinge_stiffness", "float", None, "surface hinge stiffness in N m/rad (default: the ROM's)"),
-    Setting("sample_time", "quantity", "1ms", "FCS sample time, or 'fom': the full-order model's time step", dimension="time",
+    Setting("sample_time", "quantity", "1ms", "FCS sample time, or 'fom': the full-order model's time step; the design allows "
+            "for the sampled loop's delay of 1.5 sample times", dimension="time",
             keywords=(FOM_STEP,)),
     Setting("engage_time", "quantity", "15s", "time the FCS is engaged in the simulations", dimension="time"),
     Setting("rate_limit", "quantity", "100deg/s", "surface rate limit", dimension="angular_rate"),
