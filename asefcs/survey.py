@@ -36,6 +36,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from .analysis import damping_ratio
+from .design import DEFAULT_DAMPING
 from .fileio import atomic_write
 from .loop import LoopPlant, LoopReport, evaluate
 from .lsim import simulate_zoh
@@ -119,10 +120,12 @@ def design_survey(loop: LoopPlant, compensator, out_dir: str | os.PathLike | Non
     if out_dir is not None:
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
-        figures["fig06"] = _plot_root_locus(loop, control.ss(loop.plant), None, out / FIGURES["fig06"],
+        # the ζ ray of both root loci: the design's target, or the paper's default where none was asked
+        reference = report.requirements.get("damping_target") or DEFAULT_DAMPING
+        figures["fig06"] = _plot_root_locus(loop, control.ss(loop.plant), None, reference, out / FIGURES["fig06"],
                                             "Fig. 6: bare flexible airframe with actuator" + (" and delay" if loop.delay else "")
                                             + ", gain feedback c = −k y")
-        figures["fig08"] = _plot_root_locus(loop, control.series(k, loop.plant), report, out / FIGURES["fig08"],
+        figures["fig08"] = _plot_root_locus(loop, control.series(k, loop.plant), report, reference, out / FIGURES["fig08"],
                                             "Fig. 8: system (plant and compensator) root locus, g·K·P")
         figures["fig09"] = _plot_initial_condition(loop, ic, out / FIGURES["fig09"])
         figures["fig10"] = _plot_sensitivity(loop, grid, S, out / FIGURES["fig10"])
@@ -177,40 +180,47 @@ def root_locus(open_loop: control.StateSpace, gains: np.ndarray) -> tuple[np.nda
     return np.linalg.eigvals(A), zeros, loci
 
 
-def _plot_root_locus(loop: LoopPlant, open_loop: control.StateSpace, report: LoopReport | None, path: Path, title: str) -> Path:
-    """Root locus 1 + g G = 0 (G = P or K P): g up to 4 for the designed loop, up to 3/max|P| for the bare airframe."""
+def _plot_root_locus(loop: LoopPlant, open_loop: control.StateSpace, report: LoopReport | None, reference: float,
+                     path: Path, title: str) -> Path:
+    """Root locus 1 + g G = 0 (G = P or K P): g up to 4 for the designed loop, up to 3/max|P| for the bare airframe;
+    the ray of damping ratio ``reference``."""
     grid = loop.frequency_grid()
     peak = float(np.max(np.abs(np.asarray(open_loop(1j * grid)).reshape(-1))))
     g_max = 4.0 if report is not None else 3.0 / peak
     gains = np.concatenate([[0.0], np.geomspace(g_max * 1e-4, g_max, 400)])
     poles, zeros, loci = root_locus(open_loop, gains)
     x_low, x_high, y_high = _structural_box(loop)
-    figure = Figure(figsize=(9.5, 7.5))
-    ax = figure.add_subplot(1, 1, 1)
-    # branches are drawn as points: the eigenvalues of each gain come unsorted
-    ax.plot(loci[1:].real.ravel(), loci[1:].imag.ravel(), ".", color="tab:blue", ms=1.6, label="locus")
-    ax.plot(poles.real, poles.imag, "x", color="tab:red", ms=8, label="open-loop poles (g = 0)")
-    ax.plot(zeros.real, zeros.imag, "o", mfc="none", color="k", ms=7, label="zeros")
-    if report is not None:
-        cl = report.closed_analysis.eigenvalues
-        ax.plot(cl.real, cl.imag, "s", color="tab:green", ms=6, label="design, g = 1")
-        ax.set_title(f"{title}\n{_where(loop)}, g up to {g_max:g}")
-    else:
-        ax.set_title(f"{title}\n{_where(loop)}, k up to {g_max:.3g} rad per {_unit(loop)}")
-    for m in loop.open_loop.aeroelastic_modes:
-        ax.annotate(str(m.index), (m.eigenvalue.real, m.eigenvalue.imag), textcoords="offset points", xytext=(5, 4), fontsize=9)
-    slope = math.sqrt(1.0 - 0.05**2) / 0.05
-    ray = np.array([0.0, x_low])
-    ax.plot(ray, -slope * ray, "k--", lw=0.7, label="ζ = 0.05")
-    ax.plot(ray, slope * ray, "k--", lw=0.7)
-    ax.axhline(0.0, color="0.4", lw=0.6)
-    ax.axvline(0.0, color="0.4", lw=0.6)
-    ax.set_xlim(x_low, x_high)
-    ax.set_ylim(-0.05 * y_high, y_high)
-    ax.set_xlabel("Re s (1/s)")
-    ax.set_ylabel("Im s (rad/s)")
-    ax.grid(True, alpha=0.4)
-    ax.legend(loc="upper left", fontsize=8)
+    span = 2.5 * reference * loop.target_omega
+    boxes = {"(a) structural modes": (x_low, x_high, -0.05 * y_high, y_high),
+             f"(b) detail around the target, mode {loop.target}": (-span, 0.25 * span, 0.85 * loop.target_omega, 1.15 * loop.target_omega)}
+    figure = Figure(figsize=(15, 7.5))
+    slope = math.sqrt(1.0 - reference**2) / reference
+    for ax, (name, (x0, x1, y0, y1)) in zip(figure.subplots(1, 2), boxes.items()):
+        # branches are drawn as points: the eigenvalues of each gain come unsorted
+        ax.plot(loci[1:].real.ravel(), loci[1:].imag.ravel(), ".", color="tab:blue", ms=1.6, label="locus")
+        ax.plot(poles.real, poles.imag, "x", color="tab:red", ms=8, label="open-loop poles (g = 0)")
+        ax.plot(zeros.real, zeros.imag, "o", mfc="none", color="k", ms=7, label="zeros")
+        if report is not None:
+            cl = report.closed_analysis.eigenvalues
+            ax.plot(cl.real, cl.imag, "s", color="tab:green", ms=6, label="design, g = 1")
+        for m in loop.open_loop.aeroelastic_modes:
+            if x0 <= m.eigenvalue.real <= x1 and y0 <= m.eigenvalue.imag <= y1:
+                ax.annotate(str(m.index), (m.eigenvalue.real, m.eigenvalue.imag), textcoords="offset points", xytext=(5, 4), fontsize=9)
+        ray = np.array([0.0, x0])
+        ax.plot(ray, -slope * ray, "k--", lw=0.7, label=f"ζ = {reference:g}")
+        ax.plot(ray, slope * ray, "k--", lw=0.7)
+        ax.axhline(0.0, color="0.4", lw=0.6)
+        ax.axvline(0.0, color="0.4", lw=0.6)
+        ax.set_xlim(x0, x1)
+        ax.set_ylim(y0, y1)
+        ax.set_title(name)
+        ax.set_xlabel("Re s (1/s)")
+        ax.set_ylabel("Im s (rad/s)")
+        ax.grid(True, alpha=0.4)
+    axes = figure.axes
+    axes[0].legend(loc="upper left", fontsize=8)
+    gain = f"g up to {g_max:g}" if report is not None else f"k up to {g_max:.3g} rad per {_unit(loop)}"
+    figure.suptitle(f"{title}\n{_where(loop)}, {gain}")
     return _save(figure, path)
 
 
