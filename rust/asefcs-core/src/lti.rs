@@ -87,7 +87,7 @@ impl DiscreteStateSpace {
         if x0.len() != n {
             return Err(CoreError::Shape { what: "x0", expected: format!("({n},)"), got: format!("({},)", x0.len()) });
         }
-        if m == 0 || u.len() % m != 0 {
+        if m == 0 || !u.len().is_multiple_of(m) {
             return Err(CoreError::Shape {
                 what: "u",
                 expected: format!("(n_t, {m})"),

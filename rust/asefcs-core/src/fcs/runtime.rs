@@ -32,12 +32,7 @@ impl EngageMode {
         }
     }
     fn from_code(v: f64) -> Option<Self> {
-        match v {
-            x if x == 0.0 => Some(EngageMode::Schedule),
-            x if x == 1.0 => Some(EngageMode::Engaged),
-            x if x == 2.0 => Some(EngageMode::Disengaged),
-            _ => None,
-        }
+        [EngageMode::Schedule, EngageMode::Engaged, EngageMode::Disengaged].into_iter().find(|mode| mode.code() == v)
     }
 }
 

@@ -77,8 +77,8 @@ impl Reduction {
             if master[r.node].is_some() {
                 return Err(invalid(format!("restraint {i}: node {} is a constraint slave; restrain its master", r.node)));
             }
-            for k in 0..NODE_DOFS {
-                fixed[r.node][k] |= r.dofs[k];
+            for (f, &d) in fixed[r.node].iter_mut().zip(r.dofs.iter()) {
+                *f |= d;
             }
         }
         let mut independent = vec![None; model.n_dofs()];

@@ -108,6 +108,12 @@ impl Influence {
         }
     }
 
+    /// Drop the kept factorisation, so that the next solve factorises the lattice it is given: a
+    /// run restarted on the same solver then takes the same path as on a new one.
+    pub fn forget(&mut self) {
+        self.valid = false;
+    }
+
     /// Solve AIC(geom) Γ = b in place (`b` becomes Γ).
     ///
     /// * The lattice moved rigidly (to `RIGID_TOL` times its extent, the accuracy of the Kabsch
@@ -116,12 +122,6 @@ impl Influence {
     ///   preconditioner of iterative refinement, Γ ← Γ + A₀⁻¹(b − A Γ), up to `max_refinements`
     ///   sweeps while each one at least halves the residual, to a relative residual of 1e-12.
     /// * Otherwise (or with `max_refinements` = 0) the new AIC is factorised in place.
-    /// Drop the kept factorisation, so that the next solve factorises the lattice it is given: a
-    /// run restarted on the same solver then takes the same path as on a new one.
-    pub fn forget(&mut self) {
-        self.valid = false;
-    }
-
     pub fn solve(
         &mut self,
         geom: &BoundGeometry,
