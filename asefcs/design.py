@@ -60,7 +60,7 @@ _UNCONTROLLABLE = 1e-8
 _LOSS_SLACK = 2e-6
 #: Scale of a loss of damping in the penalty (a loss of this size costs as much as missing the target by 100 %).
 _LOSS_SCALE = 1e-4
-#: Relative frequency spacing within which a mode of opposed residue gets a spillover seed (:func:`_seeds`).
+#: Relative frequency spacing within which a mode of opposed residue gets a spillover seed (:func:`_spillover_seed`).
 _NEIGHBOUR_SPACING = 0.15
 
 

@@ -211,7 +211,7 @@ def flight_test_stage(inputs: StageInputs) -> StageOutput:
         start = IDENTIFY_START
     # The fed-back signal: the target mode was chosen for its largest residual there (Sec. IV.A). ERA on every
     # sensor's ay/az, each at unit RMS, spends its order on modes the target's shape barely excites: on the
-    # fighter's 6 s run it put the ROM's closed-loop target at 0.0071 against the eigenvalue's 0.0076.
+    # quick demo's 6 s run it put the ROM's closed-loop target at 0.0071 against the eigenvalue's 0.0076.
     target = next(m for m in design["modes"] if m["mode"] == design["target_mode"])
     near_open, near_closed = (_pole(target[f"freq_hz_{x}"], target[f"damping_{x}"]) for x in ("open", "closed"))
     ident = {
