@@ -18,13 +18,16 @@ from .fileio import atomic_write
 
 #: Resolution of every PNG (dots per inch).
 DPI = 150
+#: zlib level of the PNGs: 1 rather than PIL's default 6 saves a figure 14 % faster for a file 6 % larger (measured
+#: on a 4-panel figure of 80 curves at 150 dpi: 0.49 s against 0.56 s of CPU, 1.23 MB against 1.16 MB).
+PNG_COMPRESS_LEVEL = 1
 
 
 def save_figure(figure: Figure, path: str | os.PathLike, *, dpi: int = DPI) -> Path:
     """Render ``figure`` to a PNG at ``path`` (write, then rename), cropped to what it draws."""
     FigureCanvasAgg(figure)
     with atomic_write(path, "wb") as handle:
-        figure.savefig(handle, format="png", dpi=dpi, bbox_inches="tight")
+        figure.savefig(handle, format="png", dpi=dpi, bbox_inches="tight", pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL})
     return Path(path)
 
 

@@ -4,16 +4,16 @@ A checkpoint holds the structural state (coordinates q, rates, generalised-α ac
 modal, or the reduced DOFs of the nonlinear structure; the generalised aerodynamic forces at the
 last two steps), the hinge moments held and pending, the FCS state vector (``FcsRuntime.state``),
 the sample counters, and the replay record of every step so far (the kernel state's ``replay``:
-the modal structure's accepted d, v; the nonlinear structure's final load guess and hinge
-moments). The UVLM's wake and circulation history are rebuilt on resume by replaying those steps
-through the lattice (one UVLM solve per past step, no sub-iterations; the nonlinear structure redoes
-its Newton steps, all ``structural_substeps`` of them, from the recorded load and the replayed load at
-the step's start, as its integrator is set only with the acceleration of the
-equation of motion, not the method's own variable): the kernels offer no state export, and the
-replay reproduces their state bitwise (the nonlinear kernel checks it against the saved
+with the UVLM the hinge moments held over the step). The UVLM's wake and circulation history are
+rebuilt on resume by redoing those steps as the run did them, sub-iterations and all (the later
+sub-iterations of a step reuse the first's influence matrix and old-wake velocity, so that a step
+costs little more than one UVLM solve, and only a step redone the same way repeats it bitwise):
+the kernels offer no state export, and the replay reproduces their state bitwise (the nonlinear
+kernel checks it against the saved
 coordinates). The TSD is not replayed (a replay would cost the run again): its state (the potential
 and its past, the wake, ``aero_state``) is saved with the checkpoint and restored after the
-structure's replay, whose records then carry each step's generalised aerodynamic force instead.
+structure's replay, whose records then carry the structure's own (the modal structure's accepted d, v;
+the nonlinear structure's final load guess and hinge moments) and each step's generalised aerodynamic force.
 ``fingerprint`` guards against resuming with another model, flow or FCS (it hashes the contents of
 the FOM and structural files and the FCS's design hash), ``run_id`` against resuming into the HDF5
 file of another run (:class:`~.output.RunRecord` checks it).

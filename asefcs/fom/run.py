@@ -154,8 +154,11 @@ def run_fom(
             raise ConfigError("a Python-callable FCS has no state to resume", field="--resume")
         d0, history = c["d0"], list(c["history"])
         k.start(d0.tolist(), [0.0] * model.n_coordinates, [0.0] * n_i)
-        for record in history:
-            k.replay_step(record.tolist())
+        try:
+            for record in history:
+                k.replay_step(record.tolist())
+        except KernelError as exc:
+            raise ConfigError(f"its steps cannot be replayed on this model ({exc})", file=str(ckpt), field="--resume") from None
         start = int(c["step"])
         try:
             k.restore(

@@ -24,6 +24,7 @@ import functools
 import hashlib
 import json
 import os
+import resource
 import shutil
 import tempfile
 import time
@@ -95,6 +96,15 @@ class CacheEntry:
     compute_s: float
     passed: bool
     cached: bool
+    #: CPU time of the computation (s): this process's threads and the programs it ran (cargo, rustc); None
+    #: for an output stored before it was recorded.
+    compute_cpu_s: float | None = None
+
+
+def cpu_time() -> float:
+    """CPU time so far (s): user + system of every thread of this process and of its ended children."""
+    children = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return time.process_time() + children.ru_utime + children.ru_stime
 
 
 def document_sha256(document: dict) -> str:
@@ -149,7 +159,8 @@ class StageCache:
             if file_sha256(path) != hashes.get(name):
                 return None, f"{name} was changed after it was written (its SHA-256 differs)"
         upstream = Upstream(stage, key, data["result"], files, directory)
-        return CacheEntry(upstream, float(data["compute_s"]), bool(data.get("passed", True)), cached=True), None
+        cpu = data.get("compute_cpu_s")
+        return CacheEntry(upstream, float(data["compute_s"]), bool(data.get("passed", True)), True, cpu), None
 
     def compute(self, stage: str, key: str, key_inputs: dict, produce: Callable[[Path], StageOutput]) -> CacheEntry:
         """Run ``produce(directory)`` in a fresh directory and store it under ``key``, replacing what was there."""
@@ -158,9 +169,9 @@ class StageCache:
         tmp = Path(tempfile.mkdtemp(prefix=f".tmp-{key[:12]}-", dir=parent))
         try:
             os.chmod(tmp, 0o777 & ~umask())
-            start = time.perf_counter()
+            start, start_cpu = time.perf_counter(), cpu_time()
             output = produce(tmp)
-            compute_s = time.perf_counter() - start
+            compute_s, compute_cpu_s = time.perf_counter() - start, cpu_time() - start_cpu
             for label, name in output.files.items():
                 if not (tmp / name).is_file():
                     raise FileNotFoundError(f"stage {stage}: declared file {label} ({name}) was not written")
@@ -174,6 +185,7 @@ class StageCache:
                 "sha256_files": {name: file_sha256(tmp / name) for name in output.files.values()},
                 "passed": output.passed,
                 "compute_s": compute_s,
+                "compute_cpu_s": compute_cpu_s,
             }
             document = json.loads(canonical(document))
             document["sha256"] = document_sha256(document)
@@ -186,4 +198,4 @@ class StageCache:
                 raise OSError(f"{self.directory(stage, key)}: stored stage output cannot be read back ({problem})")
         finally:
             shutil.rmtree(tmp, ignore_errors=True)
-        return CacheEntry(entry.upstream, entry.compute_s, entry.passed, cached=False)
+        return CacheEntry(entry.upstream, entry.compute_s, entry.passed, False, entry.compute_cpu_s)

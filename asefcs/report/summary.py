@@ -7,7 +7,8 @@ Schema (``format`` ``asefcs-run-summary``, ``version`` 1):
 * ``notes``: what the models are (the built-in ROM's strip theory; the FOM's UVLM aerodynamics where
   a stage with FOM results ran), the same sentences the HTML report states;
 * ``stages``: one record per stage in run order: ``name``, ``title``, ``key``, ``cached``, ``compute_s``
-  (when its output was computed), ``run_s`` (this run: near zero when cached), ``passed``, ``fom``,
+  (when its output was computed), ``compute_cpu_s`` (its CPU time, children included; None for an output stored
+  before it was recorded), ``run_s`` (this run: near zero when cached), ``passed``, ``fom``,
   ``directory`` and ``files`` (label -> absolute path);
 * ``results``: the output numbers of each stage, by name (the ``result`` of :mod:`asefcs.pipeline.stages`);
 * ``key_numbers``: the headline numbers drawn from ``results`` (target-mode damping open and closed,
@@ -135,6 +136,7 @@ def build_summary(config, out: Path, records, *, total_s: float) -> dict:
             "key": r.entry.upstream.key,
             "cached": r.cached,
             "compute_s": r.entry.compute_s,
+            "compute_cpu_s": r.entry.compute_cpu_s,
             "run_s": r.run_s,
             "passed": r.entry.passed,
             "fom": r.fom,

@@ -174,6 +174,8 @@ pub struct Fom {
     zeta_dot: Vec<f64>,
     step_index: u64,
     force_floor: f64,
+    /// The hinge moments set last (held over the last step).
+    hinge: Vec<f64>,
 }
 
 fn l2(v: impl Iterator<Item = f64>) -> f64 {
@@ -241,6 +243,7 @@ impl Fom {
             zeta_dot: vec![0.0; 3 * np],
             step_index: 0,
             force_floor,
+            hinge: vec![0.0; structure.n_inputs()],
             structure,
         })
     }
@@ -333,6 +336,7 @@ impl Fom {
             return Err(CoreError::NonFinite { what: "fom hinge moments" });
         }
         self.structure.set_hinge(hinge);
+        self.hinge.copy_from_slice(hinge);
         Ok(())
     }
 
@@ -510,50 +514,58 @@ impl Fom {
         }
     }
 
-    /// What a replay of the last accepted step needs (modal: its d and v; nonlinear: the final
-    /// load guess and the hinge moments, from which the structure redoes the step bitwise; with
-    /// the TSD also the step's generalised force, since the TSD is restored from its state and
-    /// not replayed).
+    /// What a replay of the last accepted step needs. With the UVLM, the hinge moments held over it:
+    /// the replay redoes the step, sub-iterations and all (its later sub-iterations reuse the first's
+    /// AIC and old-wake velocity, so the step costs little more than one UVLM solve, and only a
+    /// step redone as the run did it repeats it bitwise). With the TSD, which is restored from its
+    /// state and not replayed, the structure's record (modal: d and v; nonlinear: the final load
+    /// guess and the hinge moments, from which it redoes the step bitwise) and the step's
+    /// generalised force.
     pub fn replay_record(&self) -> Vec<f64> {
+        if !self.aero.is_tsd() {
+            return self.hinge.clone();
+        }
         let mut record = match &self.structure {
             FomStructure::Modal(s) => s.replay_record(),
             FomStructure::Nonlinear(s) => s.replay_record(),
         };
-        if self.aero.is_tsd() {
-            record.extend_from_slice(&self.f_aero);
-        }
+        record.extend_from_slice(&self.f_aero);
         record
     }
 
     /// Rebuild the state of an earlier run from the record of one of its steps
-    /// ([`Self::replay_record`]): the UVLM advanced to that step's structural state (checkpoint
-    /// resume; the modal structure is not stepped, the nonlinear one redoes its step from the
-    /// generalised forces at its start, which the replay carries along as the run did; the TSD
-    /// is not stepped: the record carries its generalised force and the checkpoint its state).
+    /// ([`Self::replay_record`]; checkpoint resume): with the UVLM the step redone with its hinge
+    /// moments; with the TSD, which is not stepped (the record carries its generalised force and
+    /// the checkpoint its state), the structure's step (the modal structure is not stepped, the
+    /// nonlinear one redoes its step from the generalised forces at its start, which the replay
+    /// carries along as the run did).
     pub fn replay_step(&mut self, record: &[f64]) -> Result<(), CoreError> {
         let n_g = self.f_aero.len();
-        let tsd = self.aero.is_tsd();
-        if tsd && record.len() < n_g {
+        if !self.aero.is_tsd() {
+            if record.len() != self.hinge.len() {
+                return Err(CoreError::Shape {
+                    what: "fom replay record",
+                    expected: format!("({},) hinge moments", self.hinge.len()),
+                    got: format!("({},)", record.len()),
+                });
+            }
+            return self.step(record).map(|_| ());
+        }
+        if record.len() < n_g {
             return Err(CoreError::Shape {
                 what: "fom replay record",
                 expected: format!("at least ({n_g},)"),
                 got: format!("({},)", record.len()),
             });
         }
-        let structural = if tsd { &record[..record.len() - n_g] } else { record };
+        let structural = &record[..record.len() - n_g];
         let (d, v) = match &mut self.structure {
             FomStructure::Modal(s) => s.replay(structural)?,
             FomStructure::Nonlinear(s) => s.replay(&self.f_aero, structural)?,
         };
         self.place_lattice(&d, &v);
         let mut f = std::mem::take(&mut self.f_next);
-        if tsd {
-            f.copy_from_slice(&record[record.len() - n_g..]);
-        } else {
-            self.aero.begin_step();
-            let loads = self.aero.trial(0, &self.zeta, &self.zeta_dot)?;
-            self.generalised_force(&loads, &mut f);
-        }
+        f.copy_from_slice(&record[record.len() - n_g..]);
         self.f_prev.copy_from_slice(&self.f_aero);
         self.f_aero.copy_from_slice(&f);
         self.f_next = f;

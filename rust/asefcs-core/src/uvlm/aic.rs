@@ -35,12 +35,54 @@ impl SteadyWake {
     }
 }
 
+/// The AIC of a step's first deformed lattice, kept for the coupler's later sub-iterations of the
+/// step, which redo it with lattices micrometres apart (see [`AssembledAic::of`]); kept by the solver
+/// across the coupler's restores. As with the old wake's velocity (`wake::OldWakeVelocity`), only
+/// the first AIC of a state is kept, so that a replayed run repeats the step bitwise.
+#[derive(Debug, Clone)]
+pub(crate) struct AssembledAic {
+    stamp: u64,
+    a: Vec<f64>,
+    zeta: Vec<[f64; 3]>,
+    /// The AIC of a later sub-iteration's lattice too far from the first, not kept.
+    scratch: Vec<f64>,
+    /// Solves that took the AIC assembled for an earlier lattice.
+    pub reuses: usize,
+}
+
+impl AssembledAic {
+    pub fn new(n_panels: usize, n_points: usize) -> Self {
+        let n2 = n_panels * n_panels;
+        AssembledAic { stamp: 0, a: vec![0.0; n2], zeta: vec![[0.0; 3]; n_points], scratch: vec![0.0; n2], reuses: 0 }
+    }
+
+    /// The AIC of `geom` in the step from the state `stamp`: the kept one when every lattice point is
+    /// within `tolerance` (metres) of the points it was assembled for, else assembled now (and kept
+    /// when it is the state's first). [`super::unsteady::REUSE_TOLERANCE`]; 0 takes the kept AIC at
+    /// the very same points only, which changes nothing bitwise.
+    pub fn of(&mut self, stamp: u64, geom: &BoundGeometry, comp: &Compressibility, core: f64, tolerance: f64) -> &[f64] {
+        if self.stamp == stamp {
+            let near =
+                self.zeta.iter().zip(&geom.zeta).all(|(p, q)| (0..3).map(|k| (p[k] - q[k]).powi(2)).sum::<f64>() <= tolerance * tolerance);
+            if near {
+                self.reuses += 1;
+                return &self.a;
+            }
+            assemble(geom, comp, core, None, &mut self.scratch);
+            return &self.scratch;
+        }
+        assemble(geom, comp, core, None, &mut self.a);
+        self.zeta.copy_from_slice(&geom.zeta);
+        self.stamp = stamp;
+        &self.a
+    }
+}
+
 #[derive(Debug)]
 pub(crate) struct Influence {
     lu: DenseLu,
     n: usize,
-    /// The AIC of the current lattice (when it has deformed) and refinement work vectors.
-    a_now: Vec<f64>,
+    /// Refinement work vectors.
     rhs: Vec<f64>,
     residual: Vec<f64>,
     /// Lattice points the factorisation was made for, and whether it is valid.
@@ -85,14 +127,13 @@ pub fn influence_matrix(lattice: &Lattice, zeta: &[f64], flow: &FlowOptions) -> 
     Ok(out)
 }
 
-clone_by_fields!(Influence { lu, n, a_now, rhs, residual, reference, extent, valid, factorisations, refinements });
+clone_by_fields!(Influence { lu, n, rhs, residual, reference, extent, valid, factorisations, refinements });
 
 impl Influence {
     pub fn new(n_panels: usize, n_points: usize, par: Par) -> Self {
         Influence {
             lu: DenseLu::new(n_panels, par),
             n: n_panels,
-            a_now: vec![0.0; n_panels * n_panels],
             rhs: vec![0.0; n_panels],
             residual: vec![0.0; n_panels],
             reference: vec![[0.0; 3]; n_points],
@@ -118,7 +159,8 @@ impl Influence {
         self.lu.set_parallelism(par);
     }
 
-    /// Solve AIC(geom) Γ = b in place (`b` becomes Γ).
+    /// Solve AIC(geom) Γ = b in place (`b` becomes Γ); a deformed lattice's AIC comes from
+    /// `(aic, stamp, tolerance)` ([`AssembledAic::of`]).
     ///
     /// * The lattice moved rigidly (to `RIGID_TOL` times its extent, the accuracy of the Kabsch
     ///   rotation of a long flat lattice): the kept factorisation solves it directly.
@@ -132,20 +174,21 @@ impl Influence {
         comp: &Compressibility,
         core: f64,
         max_refinements: usize,
+        (aic, stamp, tolerance): (&mut AssembledAic, u64, f64),
         b: &mut [f64],
     ) -> Result<(), CoreError> {
         if self.valid && rigid_image(&self.reference, &geom.zeta, RIGID_TOL * self.extent, comp.is_active()) {
             self.lu.solve(b);
             return Ok(());
         }
-        assemble(geom, comp, core, None, &mut self.a_now);
+        let a_now = aic.of(stamp, geom, comp, core, tolerance);
         if self.valid && max_refinements > 0 {
             self.rhs.copy_from_slice(b);
             let target = 1e-12 * norm(&self.rhs);
             self.lu.solve(b);
             let mut last = f64::INFINITY;
             for sweep in 0..=max_refinements {
-                residual(self.n, &self.a_now, b, &self.rhs, &mut self.residual);
+                residual(self.n, a_now, b, &self.rhs, &mut self.residual);
                 let r = norm(&self.residual);
                 if r <= target {
                     self.refinements += sweep;
@@ -160,7 +203,7 @@ impl Influence {
             }
             b.copy_from_slice(&self.rhs);
         }
-        self.lu.a.copy_from_slice(&self.a_now);
+        self.lu.a.copy_from_slice(a_now);
         self.valid = false;
         self.lu.factor()?;
         self.reference.copy_from_slice(&geom.zeta);

@@ -21,12 +21,16 @@
 //! limit, error growing with k M²/β²).
 
 /// `Clone` field by field, with `clone_from` reusing every buffer: the coupler keeps a backup of the
-/// solver for its sub-iterations and restores it without allocating.
+/// solver for its sub-iterations and restores it without allocating. Fields after `keep` are cloned
+/// by `clone` but left as they are by `clone_from` (what the restored solver keeps of its own).
 macro_rules! clone_by_fields {
     ($t:ident { $($f:ident),* $(,)? }) => {
+        clone_by_fields!($t { $($f),* } keep {});
+    };
+    ($t:ident { $($f:ident),* $(,)? } keep { $($k:ident),* $(,)? }) => {
         impl Clone for $t {
             fn clone(&self) -> Self {
-                $t { $($f: self.$f.clone()),* }
+                $t { $($f: self.$f.clone(),)* $($k: self.$k.clone(),)* }
             }
             fn clone_from(&mut self, source: &Self) {
                 $(self.$f.clone_from(&source.$f);)*

@@ -12,6 +12,15 @@
 //! 4. computes the loads with ∂Γ/∂t by the second-order backward difference (first order on the
 //!    first step).
 //!
+//! Sub-iterations: the FOM's coupler redoes a step from the state at t_n (restored with
+//! `clone_from`) with lattices that differ by its corrections, micrometres. A redone step whose
+//! lattice points all lie within [`REUSE_TOLERANCE`] times the shortest panel side of the step's
+//! first lattice takes that lattice's AIC and the velocity of the wake's old segments (all but
+//! those on the shedding line) from the first, and evaluates only the newest wake row again: the
+//! later sub-iterations cost a small part of the first. On the fighter FOM (1 s, 3 sub-iterations
+//! a step) the modal coordinates differ from evaluating everything anew by 5e-11 of their largest
+//! value and the sensors by 1.1e-8, against the coupling tolerance of 1e-5.
+//!
 //! Convection rule: the wake panels continue the trailing-edge row, so Δt |U∞| must equal the mean
 //! chordwise length of the trailing-edge panels (to 1 %); the ring offset of a quarter panel then
 //! puts the newest shed vortex 0.25 U∞ Δt behind the trailing edge, as K&P recommend. Nothing is
@@ -19,15 +28,32 @@
 //! reuses the factorisation's buffer and workspace (`tests/uvlm_allocation.rs`; with the default,
 //! sequential, factorisation: faer's parallel matrix product allocates at every call).
 
-use super::aic::{Influence, SteadyWake};
+use super::aic::{AssembledAic, Influence, SteadyWake};
 use super::biot_savart::{induced_velocity, Segments, Soa3};
 use super::lu::DEFAULT_PARALLELISM;
 use super::panels::{dot, BoundGeometry};
 use super::steady::solve_on;
-use super::wake::Wake;
+use super::wake::{OldWakeVelocity, Wake};
 use super::{check_points, loads, Compressibility, FlowOptions, Lattice, Loads, RigidMotion};
 use crate::CoreError;
 use faer::Par;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// Default distance, times the shortest panel side, that the lattice points may move between the
+/// coupler's sub-iterations of one step with the first sub-iteration's AIC and old-wake velocity
+/// kept ([`UnsteadyUvlm::set_reuse_tolerance`]). Both change by about δ/h of themselves for a move
+/// δ, h a collocation point's distance from the nearest ring side or wake segment (at least a
+/// quarter of the shortest side): 1e-6 keeps that change a tenth of the FOM's coupling tolerance
+/// (1e-5), and far above the sub-iterations' corrections (on the fighter at most 1.1e-7 m,
+/// 4e-7 of its shortest side).
+pub const REUSE_TOLERANCE: f64 = 1e-6;
+
+/// Stamps identifying a solver state: each step, start and new solver takes the next one.
+static NEXT_STAMP: AtomicU64 = AtomicU64::new(1);
+
+fn new_stamp() -> u64 {
+    NEXT_STAMP.fetch_add(1, Ordering::Relaxed)
+}
 
 /// How the wake moves.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -76,10 +102,17 @@ pub struct UnsteadyUvlm {
     steps: usize,
     history: usize,
     segs: Segments,
+    old_segs: Segments,
     targets: Soa3,
     vel: Soa3,
     wake_vel: Soa3,
     loads: Loads,
+    /// The state's identity, and the old wake's velocity of the state it was last computed for
+    /// (kept by `clone_from`: the coupler restores the state of t_n before each sub-iteration).
+    stamp: u64,
+    old_wake: OldWakeVelocity,
+    aic: AssembledAic,
+    reuse_tolerance: f64,
 }
 
 clone_by_fields!(UnsteadyUvlm {
@@ -97,11 +130,22 @@ clone_by_fields!(UnsteadyUvlm {
     steps,
     history,
     segs,
+    old_segs,
     targets,
     vel,
     wake_vel,
     loads,
-});
+    stamp,
+    reuse_tolerance,
+} keep { old_wake, aic });
+
+/// The shortest chordwise or spanwise panel side of `lattice` undeformed (m).
+fn shortest_side(geom: &BoundGeometry, lattice: &Lattice, comp: &Compressibility) -> f64 {
+    let mut g = geom.clone();
+    let zeta = lattice.reference_points();
+    g.update(&zeta, &vec![0.0; zeta.len()], comp);
+    g.len_c.iter().chain(&g.len_s).copied().fold(f64::INFINITY, f64::min)
+}
 
 impl UnsteadyUvlm {
     /// A solver for `lattice`; the first step starts from rest (Γ = 0, no wake) unless
@@ -132,6 +176,7 @@ impl UnsteadyUvlm {
         let rows = (opts.wake_length / (u * opts.dt)).round().max(1.0) as usize;
         let comp = opts.flow.compressibility();
         let geom = BoundGeometry::new(lattice);
+        let shortest = shortest_side(&geom, lattice, &comp);
         let (n, np) = (geom.n_panels, geom.n_points);
         let wakes: Vec<Wake> = lattice.surfaces.iter().map(|s| Wake::new(s.n_s, rows, &vec![[0.0; 3]; s.n_s + 1])).collect();
         let n_wake_pts: usize = wakes.iter().map(|w| (w.max_rows + 1) * (w.n_s + 1)).sum();
@@ -151,10 +196,15 @@ impl UnsteadyUvlm {
             steps: 0,
             history: 0,
             segs: Segments::with_capacity(n_segs),
+            old_segs: Segments::with_capacity(n_segs),
             targets: Soa3::with_capacity(n_wake_pts.max(n)),
             vel: Soa3::with_capacity(n_wake_pts.max(n)),
             wake_vel: Soa3::with_capacity(n),
             loads: Loads::new(n, np),
+            stamp: new_stamp(),
+            old_wake: OldWakeVelocity::with_capacity(n),
+            aic: AssembledAic::new(n, np),
+            reuse_tolerance: REUSE_TOLERANCE * shortest,
             opts,
         })
     }
@@ -187,6 +237,20 @@ impl UnsteadyUvlm {
     }
     pub fn lu_parallelism(&self) -> Par {
         self.influence.parallelism()
+    }
+    /// Distance (m) each lattice point may move between the sub-iterations of a coupled step with the
+    /// first sub-iteration's AIC and old-wake velocity kept (default [`REUSE_TOLERANCE`] times the
+    /// shortest panel side; 0: only at the very same points, which changes nothing bitwise).
+    pub fn set_reuse_tolerance(&mut self, metres: f64) {
+        self.reuse_tolerance = metres;
+    }
+    pub fn reuse_tolerance(&self) -> f64 {
+        self.reuse_tolerance
+    }
+    /// Solves that took the AIC, and steps that took the old wake's velocity, from an earlier
+    /// sub-iteration of the same step.
+    pub fn reuses(&self) -> (usize, usize) {
+        (self.aic.reuses, self.old_wake.reuses)
     }
     /// Number of iterative-refinement sweeps so far (deforming lattices).
     pub fn refinements(&self) -> usize {
@@ -225,6 +289,7 @@ impl UnsteadyUvlm {
         self.dgamma_dt.fill(0.0);
         self.history = 2;
         self.steps = 1;
+        self.stamp = new_stamp();
         loads::compute(&self.geom, &self.gamma, &self.dgamma_dt, &vel, f.u_inf, f.rho, f.moment_point, &mut self.loads);
         Ok(&self.loads)
     }
@@ -256,12 +321,19 @@ impl UnsteadyUvlm {
             let te = &self.gamma[l.pan(l.n_c - 1, 0)..l.pan(l.n_c - 1, 0) + l.n_s];
             w.shed(self.geom.shedding_line(s), te);
         }
+        let core = self.opts.flow.core_radius;
+        let keep = self.old_wake.holds_for(self.stamp, &self.geom.colloc_pg, self.reuse_tolerance);
         self.segs.clear();
+        self.old_segs.clear();
         for w in &self.wakes {
-            w.push_segments(&self.comp, &mut self.segs);
+            w.push_split_segments(&self.comp, &mut self.segs, (!keep).then_some(&mut self.old_segs));
         }
         self.wake_vel.reset(self.geom.n_panels);
-        induced_velocity(&self.segs, self.opts.flow.core_radius, &self.geom.colloc_pg, &mut self.wake_vel);
+        induced_velocity(&self.segs, core, &self.geom.colloc_pg, &mut self.wake_vel);
+        let old = if keep { self.old_wake.reuse() } else { self.old_wake.evaluate(self.stamp, &self.old_segs, core, &self.geom.colloc_pg) };
+        for (v, w) in [(&mut self.wake_vel.x, &old.x), (&mut self.wake_vel.y, &old.y), (&mut self.wake_vel.z, &old.z)] {
+            v.iter_mut().zip(w).for_each(|(a, b)| *a += b);
+        }
         std::mem::swap(&mut self.gamma_prev2, &mut self.gamma_prev);
         std::mem::swap(&mut self.gamma_prev, &mut self.gamma);
         for p in 0..self.geom.n_panels {
@@ -270,8 +342,8 @@ impl UnsteadyUvlm {
             let v = self.geom.colloc_vel[p];
             self.gamma[p] = -dot([0, 1, 2].map(|k| u_inf[k] - v[k] + w[k]), self.geom.normal[p]);
         }
-        let core = self.opts.flow.core_radius;
-        self.influence.solve(&self.geom, &self.comp, core, self.max_refinements, &mut self.gamma)?;
+        let reuse = (&mut self.aic, self.stamp, self.reuse_tolerance);
+        self.influence.solve(&self.geom, &self.comp, core, self.max_refinements, reuse, &mut self.gamma)?;
         for p in 0..self.geom.n_panels {
             self.dgamma_dt[p] = if self.history >= 2 {
                 (3.0 * self.gamma[p] - 4.0 * self.gamma_prev[p] + self.gamma_prev2[p]) / (2.0 * dt)
@@ -281,6 +353,7 @@ impl UnsteadyUvlm {
         }
         self.history = (self.history + 1).min(2);
         self.steps += 1;
+        self.stamp = new_stamp();
         let f = &self.opts.flow;
         loads::compute(&self.geom, &self.gamma, &self.dgamma_dt, &self.wake_vel, u_inf, f.rho, f.moment_point, &mut self.loads);
         Ok(&self.loads)
@@ -399,6 +472,48 @@ mod tests {
         for (a, b) in refined.iter().zip(&direct) {
             assert!((a - b).abs() < 1e-9 * direct.iter().fold(0.0f64, |m, g| m.max(g.abs())));
         }
+    }
+
+    /// Three sub-iterations of one step as the coupler runs them: the state at t_n kept aside, the
+    /// step redone from it at lattices `bent(e)` for each `e`; the last solution and the reuses.
+    fn sub_iterations(tolerance: f64, e: &[f64]) -> (Vec<f64>, (usize, usize)) {
+        let l = rectangle(6.0, 4, 6);
+        let z = l.reference_points();
+        let zd = vec![0.0; z.len()];
+        let bent = |e: f64| -> Vec<f64> { z.chunks(3).flat_map(|p| [p[0], p[1], p[2] + e * (p[1] / 3.0).powi(2)]).collect() };
+        let mut s = UnsteadyUvlm::new(&l, options(&l, 0.05, WakeModel::Prescribed)).unwrap();
+        s.set_reuse_tolerance(tolerance);
+        for k in 0..8 {
+            s.step(&bent(1e-3 * k as f64), &zd).unwrap();
+        }
+        let backup = s.clone();
+        for &e in e {
+            s.clone_from(&backup);
+            s.step(&bent(e), &zd).unwrap();
+        }
+        (s.gamma().to_vec(), s.reuses())
+    }
+
+    #[test]
+    fn sub_iterations_reuse_the_first_aic_and_old_wake_within_the_tolerance_only() {
+        let tol = 1e-6; // metres; the corrections below move points by at most 4e-8 m
+        let (first, near) = (8e-3, 8e-3 + 1e-8);
+        // Micrometre corrections: both reused, and the solution within 1e-9 of the one solved afresh.
+        let (kept, reuses) = sub_iterations(tol, &[first, near, near]);
+        assert_eq!(reuses, (2, 2));
+        let (fresh, none) = sub_iterations(0.0, &[first, near, near]);
+        assert_eq!(none, (0, 0), "a tolerance of 0 reuses nothing at other points");
+        let scale = fresh.iter().fold(0.0f64, |m, g| m.max(g.abs()));
+        let worst = kept.iter().zip(&fresh).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        assert!(worst > 0.0 && worst < 1e-9 * scale, "{worst:e} of {scale:e}");
+        // The very same lattice: reused even at a tolerance of 0, bitwise what solving again gives.
+        let (same, reuses) = sub_iterations(0.0, &[first, first]);
+        assert_eq!(reuses, (1, 1));
+        assert_eq!(same, sub_iterations(0.0, &[first]).0);
+        // A correction beyond the tolerance is solved afresh, and leaves the first one kept: the third
+        // sub-iteration, back near the first lattice, reuses it.
+        let (_, reuses) = sub_iterations(tol, &[first, first + 1e-3, near]);
+        assert_eq!(reuses, (1, 1));
     }
 
     #[test]

@@ -7,7 +7,7 @@
 //! previous step: the discrete Kutta condition of K&P. The oldest row leaves the wake when it is
 //! full. Buffers are sized once for the full wake.
 
-use super::biot_savart::{Segments, Soa3};
+use super::biot_savart::{induced_velocity, Segments, Soa3};
 use super::Compressibility;
 
 #[derive(Debug)]
@@ -77,6 +77,24 @@ impl Wake {
 
     /// Append the wake rings as unique segments of net strength (Prandtl–Glauert coordinates).
     pub fn push_segments(&self, comp: &Compressibility, segs: &mut Segments) {
+        self.for_each_segment(comp, |_, a, b, gamma| segs.push(a, b, gamma));
+    }
+
+    /// Append the segments that touch point row 0 (the shedding line: the spanwise segments on it
+    /// and the chordwise sides of ring row 0) to `fresh` and, when `old` is given, the others to
+    /// `old`. Right after a shed the others are set by the state before the step alone: their
+    /// points were convected from it and their strengths are its trailing-edge circulations,
+    /// whatever the new lattice.
+    pub fn push_split_segments(&self, comp: &Compressibility, fresh: &mut Segments, mut old: Option<&mut Segments>) {
+        self.for_each_segment(comp, |row_0, a, b, gamma| match (row_0, old.as_deref_mut()) {
+            (true, _) => fresh.push(a, b, gamma),
+            (false, Some(o)) => o.push(a, b, gamma),
+            (false, None) => {}
+        });
+    }
+
+    /// Call `f(touches point row 0, A, B, Γ)` for every unique segment of net strength.
+    fn for_each_segment(&self, comp: &Compressibility, mut f: impl FnMut(bool, [f64; 3], [f64; 3], f64)) {
         if self.rows == 0 {
             return;
         }
@@ -92,14 +110,14 @@ impl Wake {
         for r in 0..=self.rows {
             for j in 0..self.n_s {
                 let up = if r > 0 { g(r - 1, j) } else { 0.0 };
-                segs.push(p(r, j), p(r, j + 1), g(r, j) - up);
+                f(r == 0, p(r, j), p(r, j + 1), g(r, j) - up);
             }
         }
         for r in 0..self.rows {
             for j in 0..=self.n_s {
                 let left = if j > 0 { g(r, j - 1) } else { 0.0 };
                 let right = if j < self.n_s { g(r, j) } else { 0.0 };
-                segs.push(p(r, j), p(r + 1, j), left - right);
+                f(r == 0, p(r, j), p(r + 1, j), left - right);
             }
         }
     }
@@ -108,6 +126,76 @@ impl Wake {
     pub fn push_points(&self, comp: &Compressibility, targets: &mut Soa3) {
         for k in 0..self.n_active_points() {
             targets.push(comp.stretch(self.points[k]));
+        }
+    }
+}
+
+/// The velocity that a wake's old segments (those off the shedding line, [`Wake::push_split_segments`])
+/// induce at the collocation points, kept for the sub-iterations of one coupled step.
+///
+/// Every sub-iteration redoes the step from the same state at t_n with a new lattice, so the old
+/// segments are the same each time and only the collocation points move: by the sub-iterations'
+/// corrections, micrometres. Their velocity there is taken from the step's first evaluation when no
+/// point has moved further than the tolerance from where it was then; the change it leaves out is
+/// the old wake's velocity gradient times that distance. The old segments are nearly all of the
+/// wake (all rows but one), and so nearly all of a step's Biot–Savart work. Only the first
+/// evaluation for a state is kept, so that the step's result depends on that state and the lattices
+/// of its sub-iterations alone (a replayed run repeats it bitwise).
+#[derive(Debug, Default)]
+pub(crate) struct OldWakeVelocity {
+    /// The solver state the kept velocity belongs to (0: none) and the points it was computed at.
+    stamp: u64,
+    targets: Soa3,
+    vel: Soa3,
+    /// A later evaluation for the same state, not kept.
+    scratch: Soa3,
+    /// Evaluations taken from the kept velocity so far.
+    pub reuses: usize,
+}
+
+clone_by_fields!(OldWakeVelocity { stamp, targets, vel, scratch, reuses });
+
+impl OldWakeVelocity {
+    pub fn with_capacity(n: usize) -> Self {
+        OldWakeVelocity {
+            stamp: 0,
+            targets: Soa3::with_capacity(n),
+            vel: Soa3::with_capacity(n),
+            scratch: Soa3::with_capacity(n),
+            reuses: 0,
+        }
+    }
+
+    /// Whether the kept velocity was computed for the state `stamp` at points within `tolerance`
+    /// (metres, each point) of `targets`.
+    pub fn holds_for(&self, stamp: u64, targets: &Soa3, tolerance: f64) -> bool {
+        self.stamp == stamp
+            && self.targets.len() == targets.len()
+            && (0..targets.len()).all(|i| {
+                let (p, q) = (self.targets.get(i), targets.get(i));
+                (0..3).map(|k| (p[k] - q[k]).powi(2)).sum::<f64>() <= tolerance * tolerance
+            })
+    }
+
+    /// The kept velocity (after [`Self::holds_for`]).
+    pub fn reuse(&mut self) -> &Soa3 {
+        self.reuses += 1;
+        &self.vel
+    }
+
+    /// The velocity of the old segments `old` (core radius `core`) at `targets`, kept when it is the
+    /// first for the state `stamp`.
+    pub fn evaluate(&mut self, stamp: u64, old: &Segments, core: f64, targets: &Soa3) -> &Soa3 {
+        let first = self.stamp != stamp;
+        let out = if first { &mut self.vel } else { &mut self.scratch };
+        out.reset(targets.len());
+        induced_velocity(old, core, targets, out);
+        if first {
+            self.targets.clone_from(targets);
+            self.stamp = stamp;
+            &self.vel
+        } else {
+            &self.scratch
         }
     }
 }
