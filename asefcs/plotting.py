@@ -31,6 +31,13 @@ def save_figure(figure: Figure, path: str | os.PathLike, *, dpi: int = DPI) -> P
     return Path(path)
 
 
+#: ``arrowprops`` of a label's leader line that starts at the middle of the label's right, bottom or left side.
+#: Without ``patchA`` matplotlib starts it at the label's centre and clips it to the label's box by bisecting the
+#: curve in Python at every draw: a third of the time of the survey's figures, for the same line.
+LEADER_FROM_RIGHT = {"relpos": (1.0, 0.5), "patchA": None}
+LEADER_FROM_BOTTOM = {"relpos": (0.5, 0.0), "patchA": None}
+LEADER_FROM_LEFT = {"relpos": (0.0, 0.5), "patchA": None}
+
 #: Line styles cycled after every 20 colours, so that up to 80 curves of one plot are told apart.
 LINE_STYLES = ("-", "--", "-.", ":")
 

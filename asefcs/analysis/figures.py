@@ -17,7 +17,7 @@ from matplotlib import colormaps
 from matplotlib.figure import Figure
 from matplotlib.ticker import ScalarFormatter
 
-from ..plotting import curve_styles, save_figure
+from ..plotting import LEADER_FROM_LEFT, curve_styles, save_figure
 from .flutter import ALTITUDE, FlutterResult
 from .modes import DEFAULT_DAMPING_THRESHOLD, OpenLoopAnalysis
 from .residuals import ImpulseCheck, Residuals
@@ -91,7 +91,7 @@ def plot_eigenvalues(analysis: OpenLoopAnalysis, path: str | os.PathLike, *, dam
                     textcoords="data",
                     fontsize=8,
                     va="center",
-                    arrowprops={"arrowstyle": "-", "color": "0.55", "lw": 0.6, "shrinkA": 0, "shrinkB": 2},
+                    arrowprops={"arrowstyle": "-", "color": "0.55", "lw": 0.6, "shrinkA": 2, "shrinkB": 2, **LEADER_FROM_LEFT},
                 )
         ax.legend(loc="lower left", fontsize=8)
     figure.suptitle(f"Aeroelastic open-loop eigenvalues of N (Eq. 12){_condition_text(analysis)}")

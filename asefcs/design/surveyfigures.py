@@ -17,7 +17,7 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.ticker import FormatStrFormatter, LogLocator, NullFormatter
 
-from ..plotting import save_figure, spread
+from ..plotting import LEADER_FROM_BOTTOM, LEADER_FROM_RIGHT, save_figure, spread
 from .loop import LoopPlant, LoopReport
 
 TARGET_COLOUR = "tab:red"
@@ -71,7 +71,7 @@ def _label_poles(ax, loop: LoopPlant, box: tuple[float, float, float, float], *,
                 ha="right",
                 va="center",
                 fontsize=8,
-                arrowprops={"arrowstyle": "-", "color": "0.6", "lw": 0.6, "shrinkA": 2, "shrinkB": 3},
+                arrowprops={"arrowstyle": "-", "color": "0.6", "lw": 0.6, "shrinkA": 2, "shrinkB": 3, **LEADER_FROM_RIGHT},
                 **style,
             )
         else:
@@ -180,7 +180,7 @@ def _mark_modes(ax, loop: LoopPlant, band: tuple[float, float], *, labels: bool)
             color=TARGET_COLOUR if target else "0.25",
             fontweight="bold" if target else "normal",
             annotation_clip=False,
-            arrowprops={"arrowstyle": "-", "color": "0.6", "lw": 0.5, "shrinkA": 0, "shrinkB": 0},
+            arrowprops={"arrowstyle": "-", "color": "0.6", "lw": 0.5, "shrinkA": 0, "shrinkB": 0, **LEADER_FROM_BOTTOM},
         )
 
 
