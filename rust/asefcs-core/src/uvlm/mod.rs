@@ -40,6 +40,7 @@ macro_rules! clone_by_fields {
 }
 
 pub mod biot_savart;
+pub mod grid_kernel;
 pub mod kinematics;
 pub mod lattice;
 pub mod lu;

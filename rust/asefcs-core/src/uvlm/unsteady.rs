@@ -30,6 +30,7 @@
 
 use super::aic::{AssembledAic, Influence, SteadyWake};
 use super::biot_savart::{induced_velocity, Segments, Soa3};
+use super::grid_kernel::{sheet_velocity, Part};
 use super::lu::DEFAULT_PARALLELISM;
 use super::panels::{dot, BoundGeometry};
 use super::steady::solve_on;
@@ -102,7 +103,6 @@ pub struct UnsteadyUvlm {
     steps: usize,
     history: usize,
     segs: Segments,
-    old_segs: Segments,
     targets: Soa3,
     vel: Soa3,
     wake_vel: Soa3,
@@ -113,6 +113,8 @@ pub struct UnsteadyUvlm {
     old_wake: OldWakeVelocity,
     aic: AssembledAic,
     reuse_tolerance: f64,
+    /// Each wake's points in Prandtl–Glauert coordinates (work buffers of the sheet kernel).
+    sheet_points: Vec<Soa3>,
 }
 
 clone_by_fields!(UnsteadyUvlm {
@@ -130,14 +132,13 @@ clone_by_fields!(UnsteadyUvlm {
     steps,
     history,
     segs,
-    old_segs,
     targets,
     vel,
     wake_vel,
     loads,
     stamp,
     reuse_tolerance,
-} keep { old_wake, aic });
+} keep { old_wake, aic, sheet_points });
 
 /// The shortest chordwise or spanwise panel side of `lattice` undeformed (m).
 fn shortest_side(geom: &BoundGeometry, lattice: &Lattice, comp: &Compressibility) -> f64 {
@@ -182,6 +183,7 @@ impl UnsteadyUvlm {
         let n_wake_pts: usize = wakes.iter().map(|w| (w.max_rows + 1) * (w.n_s + 1)).sum();
         let n_segs: usize = wakes.iter().map(|w| 2 * (w.max_rows + 1) * (w.n_s + 1)).sum::<usize>() + 2 * (np + n);
         let zeros = vec![0.0; n];
+        let sheet_points = wakes.iter().map(|w| Soa3::with_capacity((w.max_rows + 1) * (w.n_s + 1))).collect();
         Ok(UnsteadyUvlm {
             lattice: lattice.clone(),
             comp,
@@ -196,7 +198,7 @@ impl UnsteadyUvlm {
             steps: 0,
             history: 0,
             segs: Segments::with_capacity(n_segs),
-            old_segs: Segments::with_capacity(n_segs),
+            sheet_points,
             targets: Soa3::with_capacity(n_wake_pts.max(n)),
             vel: Soa3::with_capacity(n_wake_pts.max(n)),
             wake_vel: Soa3::with_capacity(n),
@@ -323,14 +325,20 @@ impl UnsteadyUvlm {
         }
         let core = self.opts.flow.core_radius;
         let keep = self.old_wake.holds_for(self.stamp, &self.geom.colloc_pg, self.reuse_tolerance);
-        self.segs.clear();
-        self.old_segs.clear();
-        for w in &self.wakes {
-            w.push_split_segments(&self.comp, &mut self.segs, (!keep).then_some(&mut self.old_segs));
-        }
         self.wake_vel.reset(self.geom.n_panels);
-        induced_velocity(&self.segs, core, &self.geom.colloc_pg, &mut self.wake_vel);
-        let old = if keep { self.old_wake.reuse() } else { self.old_wake.evaluate(self.stamp, &self.old_segs, core, &self.geom.colloc_pg) };
+        let (wakes, points, comp, targets) = (&self.wakes, &mut self.sheet_points, &self.comp, &self.geom.colloc_pg);
+        for (w, p) in wakes.iter().zip(points.iter_mut()) {
+            sheet_velocity(&w.sheet(comp, p), Part::FirstRow, core, targets, &mut self.wake_vel);
+        }
+        let old = if keep {
+            self.old_wake.reuse()
+        } else {
+            self.old_wake.evaluate(self.stamp, targets, |out| {
+                for (w, p) in wakes.iter().zip(points.iter_mut()) {
+                    sheet_velocity(&w.sheet(comp, p), Part::AfterFirstRow, core, targets, out);
+                }
+            })
+        };
         for (v, w) in [(&mut self.wake_vel.x, &old.x), (&mut self.wake_vel.y, &old.y), (&mut self.wake_vel.z, &old.z)] {
             v.iter_mut().zip(w).for_each(|(a, b)| *a += b);
         }

@@ -7,7 +7,8 @@
 //! previous step: the discrete Kutta condition of K&P. The oldest row leaves the wake when it is
 //! full. Buffers are sized once for the full wake.
 
-use super::biot_savart::{induced_velocity, Segments, Soa3};
+use super::biot_savart::{Segments, Soa3};
+use super::grid_kernel::Sheet;
 use super::Compressibility;
 
 #[derive(Debug)]
@@ -77,24 +78,6 @@ impl Wake {
 
     /// Append the wake rings as unique segments of net strength (Prandtl–Glauert coordinates).
     pub fn push_segments(&self, comp: &Compressibility, segs: &mut Segments) {
-        self.for_each_segment(comp, |_, a, b, gamma| segs.push(a, b, gamma));
-    }
-
-    /// Append the segments that touch point row 0 (the shedding line: the spanwise segments on it
-    /// and the chordwise sides of ring row 0) to `fresh` and, when `old` is given, the others to
-    /// `old`. Right after a shed the others are set by the state before the step alone: their
-    /// points were convected from it and their strengths are its trailing-edge circulations,
-    /// whatever the new lattice.
-    pub fn push_split_segments(&self, comp: &Compressibility, fresh: &mut Segments, mut old: Option<&mut Segments>) {
-        self.for_each_segment(comp, |row_0, a, b, gamma| match (row_0, old.as_deref_mut()) {
-            (true, _) => fresh.push(a, b, gamma),
-            (false, Some(o)) => o.push(a, b, gamma),
-            (false, None) => {}
-        });
-    }
-
-    /// Call `f(touches point row 0, A, B, Γ)` for every unique segment of net strength.
-    fn for_each_segment(&self, comp: &Compressibility, mut f: impl FnMut(bool, [f64; 3], [f64; 3], f64)) {
         if self.rows == 0 {
             return;
         }
@@ -110,16 +93,27 @@ impl Wake {
         for r in 0..=self.rows {
             for j in 0..self.n_s {
                 let up = if r > 0 { g(r - 1, j) } else { 0.0 };
-                f(r == 0, p(r, j), p(r, j + 1), g(r, j) - up);
+                segs.push(p(r, j), p(r, j + 1), g(r, j) - up);
             }
         }
         for r in 0..self.rows {
             for j in 0..=self.n_s {
                 let left = if j > 0 { g(r, j - 1) } else { 0.0 };
                 let right = if j < self.n_s { g(r, j) } else { 0.0 };
-                f(r == 0, p(r, j), p(r + 1, j), left - right);
+                segs.push(p(r, j), p(r + 1, j), left - right);
             }
         }
+    }
+
+    /// The wake as a sheet of rings for [`grid_kernel`](super::grid_kernel), its active points
+    /// written to `points` (Prandtl–Glauert coordinates). Point row 0 is the shedding line: right
+    /// after a shed the segments off it ([`Part::AfterFirstRow`](super::grid_kernel::Part)) are set
+    /// by the state before the step alone (their points were convected from it and their strengths
+    /// are its trailing-edge circulations), whatever the new lattice.
+    pub fn sheet<'a>(&'a self, comp: &Compressibility, points: &'a mut Soa3) -> Sheet<'a> {
+        points.clear();
+        self.push_points(comp, points);
+        Sheet { points, rows: self.rows, cols: self.n_s, gamma: &self.gamma[..self.rows * self.n_s] }
     }
 
     /// Append the active points (Prandtl–Glauert coordinates) to `targets`.
@@ -130,7 +124,7 @@ impl Wake {
     }
 }
 
-/// The velocity that a wake's old segments (those off the shedding line, [`Wake::push_split_segments`])
+/// The velocity that a wake's old segments (those off the shedding line, [`Wake::sheet`])
 /// induce at the collocation points, kept for the sub-iterations of one coupled step.
 ///
 /// Every sub-iteration redoes the step from the same state at t_n with a new lattice, so the old
@@ -183,13 +177,13 @@ impl OldWakeVelocity {
         &self.vel
     }
 
-    /// The velocity of the old segments `old` (core radius `core`) at `targets`, kept when it is the
-    /// first for the state `stamp`.
-    pub fn evaluate(&mut self, stamp: u64, old: &Segments, core: f64, targets: &Soa3) -> &Soa3 {
+    /// The velocity at `targets` that `compute` adds to a zeroed buffer (the old segments'), kept
+    /// when it is the first for the state `stamp`.
+    pub fn evaluate(&mut self, stamp: u64, targets: &Soa3, compute: impl FnOnce(&mut Soa3)) -> &Soa3 {
         let first = self.stamp != stamp;
         let out = if first { &mut self.vel } else { &mut self.scratch };
         out.reset(targets.len());
-        induced_velocity(old, core, targets, out);
+        compute(out);
         if first {
             self.targets.clone_from(targets);
             self.stamp = stamp;
