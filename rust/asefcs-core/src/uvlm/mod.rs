@@ -3,7 +3,8 @@
 //!
 //! * [`lattice`]: surfaces, spacing, control surfaces — the lattice points.
 //! * [`kinematics`]: prescribed rigid motion (plunge, pitch, control-surface rotation) of the points.
-//! * [`biot_savart`]: the segment kernel with a vortex core.
+//! * [`biot_savart`]: the segment kernel with a vortex core; [`grid_kernel`]: the same law swept over
+//!   a sheet of rings (a wake), one square root per grid point.
 //! * [`steady`]: the steady vortex-lattice solution (straight wake along the free stream).
 //! * [`unsteady`]: the time-stepping UVLM with a shed wake, prescribed or free.
 //! * [`lu`]: the kept dense LU factorisation of the influence matrix (faer's).
