@@ -133,3 +133,19 @@ def test_the_fcs_engage_time_past_t_end_is_said_and_the_fcs_can_engage_at_the_st
     captured = capsys.readouterr()
     assert "never engaged" not in captured.err and json.loads(captured.out)["fcs_engaged"] is True
     assert np.any(read_run(tmp_path / "start.h5")["hinge_moment"][1:])
+
+
+def test_a_checkpoint_whose_steps_do_not_replay_on_this_model_is_refused(tmp_path):
+    """Replay records of another layout (a checkpoint of another version: the modal d and v of each step where this
+    one replays the hinge moments) end in one line naming the checkpoint, not a kernel traceback."""
+    model = goland_model(small_goland(tmp_path))
+    out = tmp_path / "run.h5"
+    run_fom(model, t_end=4 * model.dt, ic_mode=1, ic_amplitude=0.05, out=out, checkpoint_every=4)
+    ckpt = checkpoint_path(out)
+    fields = dict(np.load(ckpt))
+    fields["history"] = np.zeros((4, 2 * model.n_modes))
+    with open(ckpt, "wb") as handle:
+        np.savez(handle, **fields)
+    with pytest.raises(ConfigError, match=r"cannot be replayed on this model.*hinge moments") as error:
+        run_fom(model, t_end=8 * model.dt, ic_mode=1, ic_amplitude=0.05, out=out, checkpoint_every=4, resume=True)
+    assert error.value.field == "--resume" and "\n" not in str(error.value)
