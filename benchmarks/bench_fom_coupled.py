@@ -35,6 +35,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from machine import machine_line, uptime
 from sharpy_goland import sharpy_goland, sharpy_python
 
 from asefcs.fom import FullOrderModel, flow_condition, load_config, run_fom
@@ -43,10 +44,11 @@ EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 SPEED, RHO, ALPHA_DEG, WAKE_CHORDS, TOLERANCE, MAX_PASSES = 150.0, 1.02, 1.0, 10.0, 1e-5, 20
 
 
-def asefcs_step(substeps: int | None, steps: int, repeat: int) -> tuple[float, float, int]:
-    """(seconds per coupled step, sub-iterations per step, structural sub-steps) of the nonlinear
-    Goland FOM: each ``run_fom`` call pays the static start once, so a step costs
-    (t(steps) − t(1)) / (steps − 1), the best of ``repeat`` pairs of runs on one model."""
+def asefcs_step(substeps: int | None, steps: int, repeat: int) -> tuple[float, float, float, int]:
+    """(wall and CPU seconds per coupled step, sub-iterations per step, structural sub-steps) of the
+    nonlinear Goland FOM: each ``run_fom`` call pays the static start once, so a step costs
+    (t(steps) − t(1)) / (steps − 1), the best of ``repeat`` pairs of runs on one model (CPU: user +
+    system of the process, the kernel's threads included)."""
     config = dataclasses.replace(
         load_config(EXAMPLES / "goland_aero.toml"),
         dynamics="nonlinear",
@@ -59,17 +61,17 @@ def asefcs_step(substeps: int | None, steps: int, repeat: int) -> tuple[float, f
     model = FullOrderModel(config, flow_condition(config, speed=SPEED, rho=RHO, alpha=np.radians(ALPHA_DEG)))
 
     def timed(n: int):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         run = run_fom(model, t_end=n * model.dt, ic_mode=2, ic_amplitude=0.01)
-        return time.perf_counter() - t0, run
+        return time.perf_counter() - t0, time.process_time() - c0, run
 
-    best = (np.inf, 0.0)
+    best = (np.inf, np.inf, 0.0)
     for _ in range(repeat):
-        (one, _), (many, run) = timed(1), timed(steps)
+        (one, one_cpu, _), (many, many_cpu, run) = timed(1), timed(steps)
         per = (many - one) / (steps - 1)
         if per < best[0]:
-            best = (per, float(np.mean(run.series["iterations"][1:])))
-    return best[0], best[1], config.structural_substeps
+            best = (per, (many_cpu - one_cpu) / (steps - 1), float(np.mean(run.series["iterations"][1:])))
+    return best[0], best[1], best[2], config.structural_substeps
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -81,8 +83,8 @@ def main(argv: list[str] | None = None) -> int:
     python = sharpy_python()
     rows = []
     for substeps in (None, 1):
-        wall, passes, n = asefcs_step(substeps, args.steps, args.repeat)
-        rows.append((f"asefcs, nonlinear FEM, {n} structural step{'s' if n > 1 else ''} per UVLM step", wall, passes))
+        wall, cpu, passes, n = asefcs_step(substeps, args.steps, args.repeat)
+        rows.append((f"asefcs, nonlinear FEM, {n} structural step{'s' if n > 1 else ''} per UVLM step", wall, cpu, passes))
     if Path(python).exists():
         peer_step = sharpy_goland(
             python,
@@ -95,21 +97,32 @@ def main(argv: list[str] | None = None) -> int:
             fsi_tolerance=TOLERANCE,
             relaxation=True,
         )
-        peer = (f"SHARPy DynamicCoupled ({peer_step.structural_solver} + StepUvlm, 2 cores)", peer_step.seconds, peer_step.passes)
+        peer = (
+            f"SHARPy DynamicCoupled ({peer_step.structural_solver} + StepUvlm, 2 cores)",
+            peer_step.seconds,
+            peer_step.cpu,
+            peer_step.passes,
+        )
     else:
-        peer = (f"SHARPy: not measured ({python} missing)", float("nan"), float("nan"))
+        peer = (f"SHARPy: not measured ({python} missing)", float("nan"), float("nan"), float("nan"))
+    print(machine_line() + "\n")
     print(
         f"Goland wing, 16 x 32 panels, wake {WAKE_CHORDS:g} chords (160 rows), U = {SPEED:g} m/s, alpha = {ALPHA_DEG:g} deg, "
         f"rho = {RHO} kg/m^3; sub-iteration tolerance {TOLERANCE:g} (asefcs: nodal loads; SHARPy: q and q-dot), at most "
         f"{MAX_PASSES}; asefcs best of {args.repeat} x {args.steps} steps (static start subtracted), "
         f"SHARPy one run of {args.sharpy_steps} steps ({os.cpu_count()} CPUs).\n"
     )
-    print("| solver | ms/step | sub-iterations/step | ms/sub-iteration | SHARPy / this, per step | per sub-iteration |")
+    print(
+        "| solver | ms/step, wall / CPU | sub-iterations/step | ms/sub-iteration, wall | SHARPy / this, per step: wall (CPU) "
+        "| per sub-iteration: wall (CPU) |"
+    )
     print("|---|---:|---:|---:|---:|---:|")
-    for name, wall, passes in [*rows, peer]:
-        per_step = f"{peer[1] / wall:.1f}x" if np.isfinite(peer[1]) else ""
-        per_pass = f"{(peer[1] / peer[2]) / (wall / passes):.1f}x" if np.isfinite(peer[1]) else ""
-        print(f"| {name} | {1e3 * wall:.1f} | {passes:.2f} | {1e3 * wall / passes:.1f} | {per_step} | {per_pass} |")
+    for name, wall, cpu, passes in [*rows, peer]:
+        ok = np.isfinite(peer[1])
+        per_step = f"{peer[1] / wall:.1f}x ({peer[2] / cpu:.1f}x)" if ok else ""
+        per_pass = f"{(peer[1] / peer[3]) / (wall / passes):.1f}x ({(peer[2] / peer[3]) / (cpu / passes):.1f}x)" if ok else ""
+        print(f"| {name} | {1e3 * wall:.1f} / {1e3 * cpu:.1f} | {passes:.2f} | {1e3 * wall / passes:.1f} | {per_step} | {per_pass} |")
+    print(f"\nuptime after: `{uptime()}`")
     return 0
 
 
