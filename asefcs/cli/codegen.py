@@ -12,9 +12,6 @@ from __future__ import annotations
 
 import argparse
 
-from ..codegen import provenance
-from ..codegen.generate import generate
-from ..fcs.designfile import load_design
 from .common import print_json
 
 
@@ -37,6 +34,10 @@ def register(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..codegen import provenance
+    from ..codegen.generate import generate
+    from ..fcs.designfile import load_design
+
     design = load_design(args.design)
     fcs = design.discretise()
     origin = provenance.collect(fcs, design, args.design)

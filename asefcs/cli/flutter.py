@@ -9,14 +9,16 @@ flutter.png (damping and frequency of the tracked modes against the swept variab
 from __future__ import annotations
 
 import argparse
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..analysis.figures import plot_flutter
-from ..analysis.flutter import ALTITUDE, FlutterResult, altitude_sweep, speed_sweep
 from ..errors import ConfigError
 from ..units import parse_quantity, parse_range
 from .common import add_rom_argument, load_rom_argument, output_dir, print_json
+
+if TYPE_CHECKING:
+    from ..analysis.flutter import FlutterResult
 
 _MAX_POINTS = 100_000
 
@@ -46,6 +48,9 @@ def sweep_values(text: str, dimension: str, field: str) -> np.ndarray:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..analysis.figures import plot_flutter
+    from ..analysis.flutter import altitude_sweep, speed_sweep
+
     if (args.altitudes is None) == (args.speeds is None):
         raise ConfigError("give exactly one of --altitudes A:B:N or --speeds A:B:N (with --rho)", field="--altitudes")
     if args.altitudes is not None and args.rho is not None:
@@ -74,6 +79,8 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _print_summary(result: FlutterResult, figure) -> None:
+    from ..analysis.flutter import ALTITUDE
+
     name, unit = ("altitude", "m") if result.variable == ALTITUDE else ("speed", "m/s")
     print(
         f"flutter sweep: {result.values.size} {name}s from {result.values[0]:.6g} to {result.values[-1]:.6g} {unit}, "

@@ -19,8 +19,6 @@ import math
 import numpy as np
 
 from ..errors import ConfigError
-from ..fcs.designfile import load_design
-from ..sim.figures import plot_simulation
 from ..units import parse_quantity
 from .common import add_condition_arguments, condition_from_args, load_rom_argument, output_dir, print_json
 
@@ -62,8 +60,10 @@ def run(args: argparse.Namespace) -> int:
     from dataclasses import replace
 
     from ..analysis.modes import open_loop_analysis
+    from ..fcs.designfile import load_design
     from ..sim import closedloop as sim
     from ..sim import fast as fastsim
+    from ..sim.figures import plot_simulation
 
     rom = load_rom_argument(None if args.rom == "example" else args.rom)
     fcs = load_design(args.design, rom=rom)

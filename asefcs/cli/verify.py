@@ -11,8 +11,6 @@ from __future__ import annotations
 
 import argparse
 
-from ..codegen.verify import RTOL, verify
-from ..fcs.designfile import load_design
 from .common import add_condition_arguments, add_rom_argument, condition_from_args, load_rom_argument, print_json
 
 
@@ -35,6 +33,9 @@ def register(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..codegen.verify import RTOL, verify
+    from ..fcs.designfile import load_design
+
     rom = load_rom_argument(args.rom)
     system = rom.dimensionalise(condition_from_args(args))
     fcs = load_design(args.design, rom=rom)
