@@ -89,8 +89,27 @@ def _run(config_path, out: str, args: argparse.Namespace) -> int:
 
 def _headline(summary: dict) -> list[str]:
     k = summary["key_numbers"]
+    lines = _numbers_lines(k)
+    if "mimo" in k:
+        lines += [f"second FCS: {line}" for line in _numbers_lines(k["mimo"])]
+    lines.append("every stage passed" if summary["passed"] else "a stage did NOT pass: see the report")
+    return lines
+
+
+def _numbers_lines(k: dict) -> list[str]:
     lines = []
-    if "target_mode" in k:
+    if k.get("kind") == "mimo":
+        targets = ", ".join(
+            f"mode {t['mode']} {t['damping_open']:.4f} -> {t['damping_closed']:.4f} (target {t['damping_target']:g})"
+            for t in k["targets"].values()
+        )
+        gm, pm = k["gain_margin_db"], k["phase_margin_deg"]
+        lines.append(
+            f"MIMO design {' + '.join(k['inputs'])} -> {' + '.join(k['outputs'])}, {k['order']} states: {targets}; "
+            f"gain margin {'unbounded' if gm is None else f'{gm:.1f} dB'}, phase margin {'unbounded' if pm is None else f'{pm:.1f} deg'}, "
+            f"disk margin {k['disk_margin_alpha']:.3f}; requirements {'met' if k['design_met'] else 'NOT met'}"
+        )
+    elif "target_mode" in k:
         gm, pm = k["gain_margin_db"], k["phase_margin_deg"]
         lines.append(
             f"design {k['input']} -> {k['output']}, mode {k['target_mode']} ({k['target_mode_frequency_hz']:.3f} Hz): "
@@ -114,5 +133,4 @@ def _headline(summary: dict) -> list[str]:
         )
     if "verify_passed" in k:
         lines.append(f"compiled FCS {'PASSED' if k['verify_passed'] else 'FAILED'} (max relative error {k['verify_max_rel_error']:.1e})")
-    lines.append("every stage passed" if summary["passed"] else "a stage did NOT pass: see the report")
     return lines

@@ -92,3 +92,61 @@ def _overlay(t: np.ndarray, series: dict, signal: str, path: Path) -> str:
     fig.tight_layout()
     save_figure(fig, path)
     return path.name
+
+
+def plot_mimo_flight(t: np.ndarray, series: dict, out: Path, *, fcs, signals) -> dict[str, str]:
+    """The flight test of a design with several fed-back signals and surfaces: every fed-back signal without and with
+    the FCS (fig18_signals), and every surface's position and rate with its own limits, shaded where its command moved
+    at the rate limit or sat at the position limit (fig19_20_surfaces)."""
+    from ..sim.closedloop import LIMIT_TOLERANCE
+
+    n_e = len(signals)
+    fig = Figure(figsize=(10, 2.6 * n_e + 0.6))
+    axes = fig.subplots(n_e, 1, sharex=True, squeeze=False)[:, 0]
+    for i, (ax, label) in enumerate(zip(axes, signals)):
+        ax.plot(t, series["fed_back_open"][:, i], lw=0.7, color="tab:gray", label="without FCS")
+        ax.plot(t, series["fed_back_closed"][:, i], lw=0.7, color="tab:blue", label="with FCS")
+        ax.set_ylabel(f"{label}\n(m/s²)" if label.endswith(("ax", "ay", "az")) else label, fontsize=8)
+        ax.grid(True, lw=0.3)
+        ax.legend(fontsize=7, loc="upper right")
+    axes[0].set_title("Fed-back signals in the FOM without and with the compiled FCS (active from t = 0)")
+    axes[-1].set_xlabel("time (s)")
+    fig.tight_layout()
+    files = {"fig18_signals": save_figure(fig, out / "fig18_signals.png").name}
+
+    dt = float(t[1] - t[0])
+    surfaces, n_s = list(fcs.surfaces), len(fcs.surfaces)
+    fig = Figure(figsize=(13, 2.2 * n_s + 0.8))
+    axes = fig.subplots(n_s, 2, sharex=True, squeeze=False)
+    command = series["command"]
+    for i, name in enumerate(surfaces):
+        rate_limit, position_limit = float(fcs.rate_limit[i]), float(fcs.position_limit[i])
+        rate_active = np.abs(np.diff(command[:, i], prepend=0.0) / dt) >= rate_limit * (1.0 - LIMIT_TOLERANCE)
+        saturated = np.abs(command[:, i]) >= position_limit * (1.0 - LIMIT_TOLERANCE)
+        for col, (values, limit, what, unit) in enumerate(
+            (
+                (series["deflection_closed"][:, i], position_limit, "position", "deg"),
+                (series["rate_closed"][:, i], rate_limit, "rate", "deg/s"),
+            )
+        ):
+            ax = axes[i, col]
+            ax.plot(t, np.degrees(values), lw=0.7)
+            if np.max(np.abs(values)) > 0.5 * limit:
+                for sign in (1, -1):
+                    ax.axhline(sign * math.degrees(limit), color="k", ls=":", lw=0.8, label=f"{what} limit" if sign == 1 else None)
+            else:
+                ax.text(0.01, 0.05, f"{what} limit ±{math.degrees(limit):.3g} {unit} (off this scale)", transform=ax.transAxes, fontsize=7)
+            for active, color, label in ((rate_active, "tab:red", "rate limit active"), (saturated, "tab:orange", "saturation active")):
+                if np.any(active):
+                    ax.fill_between(t, 0, 1, where=active, transform=ax.get_xaxis_transform(), color=color, alpha=0.2, lw=0, label=label)
+            ax.set_ylabel(f"{name}\n{what} ({unit})", fontsize=8)
+            ax.grid(True, lw=0.3)
+            if ax.get_legend_handles_labels()[0]:
+                ax.legend(fontsize=6, loc="upper right")
+    axes[0, 0].set_title("Surface position in the FOM, FCS active (actuator output)")
+    axes[0, 1].set_title("Surface rate in the FOM, FCS active")
+    for col in range(2):
+        axes[-1, col].set_xlabel("time (s)")
+    fig.tight_layout()
+    files["fig19_20_surfaces"] = save_figure(fig, out / "fig19_20_surfaces.png").name
+    return files

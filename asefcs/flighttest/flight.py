@@ -38,6 +38,7 @@ from threadpoolctl import threadpool_limits
 from .. import _kernel
 from ..analysis.identify import identify_modes
 from ..errors import BuildError, ConfigError
+from ..fcs.feedback import fed_back_signals
 from ..fcs.model import Fcs
 from ..fom.fcslink import FcsLink
 from ..fom.model import FullOrderModel
@@ -45,6 +46,7 @@ from ..fom.run import run_fom
 from ..rombuild.fidelity import correlation, free_response, modal_initial_state
 from ..sim import fast
 from ..sim.closedloop import LIMIT_TOLERANCE, oscillation_amplitude
+from ..sim.closedloop import active_interval as interval
 
 #: ERA: sample interval of the identification (the response is decimated to it), its model order and the
 #: start of the identification window (past the first transient of the high modes).
@@ -68,6 +70,14 @@ class TargetMode:
         """From the numbers of a design (``modes`` and ``target_mode``, :meth:`asefcs.design.loop.LoopReport.to_json`)."""
         target = next(m for m in design["modes"] if m["mode"] == design["target_mode"])
         return cls(target["freq_hz_open"], target["damping_open"], target["freq_hz_closed"], target["damping_closed"])
+
+    @classmethod
+    def of_mimo_design(cls, design: dict, structural_mode: str, altitude_m: float) -> TargetMode:
+        """Mode ``structural_mode`` of a MIMO design (:meth:`asefcs.design.mimocheck.MimoReport.to_json`) at its design
+        point nearest ``altitude_m``."""
+        point = min(design["points"], key=lambda p: abs(p["altitude_m"] - altitude_m))
+        mode = next(m for m in point["modes"] if m["structural_mode"] == structural_mode)
+        return cls(mode["freq_hz_open"], mode["damping_open"], mode["freq_hz_closed"], mode["damping_closed"])
 
     def pole(self, loop: str) -> complex:
         """The eigenvalue of the open or closed loop's target mode (1/s)."""
@@ -137,10 +147,48 @@ class _StepCount:
         self._tell("closed", n)
 
 
-def interval(t: np.ndarray, active: np.ndarray) -> list[float] | None:
-    """[first, last] time at which ``active`` holds, or None."""
-    idx = np.flatnonzero(active)
-    return None if idx.size == 0 else [float(t[idx[0]]), float(t[idx[-1]])]
+def amplitude_reduction(t: np.ndarray, without: np.ndarray, with_fcs: np.ndarray, delay: float, window: float) -> dict:
+    """The oscillation amplitude of one signal ``delay`` after the FCS takes over, without and with it, and their ratio."""
+    amp_open = oscillation_amplitude(t, without, delay, window)
+    amp_closed = oscillation_amplitude(t, with_fcs, delay, window)
+    return {
+        "amplitude_without_fcs": amp_open,
+        "amplitude_with_fcs": amp_closed,
+        "reduction": amp_open / amp_closed if amp_closed > 0.0 else math.inf,
+    }
+
+
+def _peak_deg(x: np.ndarray) -> float:
+    return math.degrees(float(np.max(np.abs(x))))
+
+
+def surface_activity(t: np.ndarray, without: dict, with_fcs: dict, rate_limit: float, position_limit: float) -> dict:
+    """One surface's peak position (the actuator output u/K_h), rate and hinge rotation without and with the FCS, and
+    when its command δrl moved at the rate limit or sat at the position limit (rad in, degrees out)."""
+    dt = float(t[1] - t[0])
+    rate = np.diff(with_fcs["deflection"], prepend=0.0) / dt
+    command = with_fcs["command"]
+    rate_active = np.abs(np.diff(command, prepend=0.0) / dt) >= rate_limit * (1.0 - LIMIT_TOLERANCE)
+    saturated = np.abs(command) >= position_limit * (1.0 - LIMIT_TOLERANCE)
+    return {
+        "without_fcs": {
+            "peak_deflection_deg": _peak_deg(without["deflection"]),
+            "peak_rate_deg_s": _peak_deg(np.diff(without["deflection"], prepend=0.0) / dt),
+            "peak_hinge_rotation_deg": _peak_deg(without["hinge"]),
+        },
+        "with_fcs": {
+            "peak_deflection_deg": _peak_deg(with_fcs["deflection"]),
+            "peak_rate_deg_s": _peak_deg(rate),
+            "peak_command_deg": _peak_deg(command),
+            "peak_hinge_rotation_deg": _peak_deg(with_fcs["hinge"]),
+            "rate_limit_active_s": interval(t, rate_active),
+            "rate_limit_active_duration_s": float(np.count_nonzero(rate_active) * dt),
+            "saturation_active_s": interval(t, saturated),
+            "saturation_active_duration_s": float(np.count_nonzero(saturated) * dt),
+        },
+        "position_limit_deg": math.degrees(position_limit),
+        "rate_limit_deg_s": math.degrees(rate_limit),
+    }
 
 
 def open_library(path: Path, design_hash: str) -> _kernel.LoadedFcs:
@@ -247,9 +295,7 @@ def _fly(
     fom_open, fom_closed = open_run.signal(signal)[:n], closed_run.signal(signal)[:n]
     rom_open, rom_closed_y = rom_open_y[:n, out_index], rom_closed.outputs[:n, out_index]
 
-    amp_open = oscillation_amplitude(t, fom_open, oscillation_delay, oscillation_window)
-    amp_closed = oscillation_amplitude(t, fom_closed, oscillation_delay, oscillation_window)
-    reduction = amp_open / amp_closed if amp_closed > 0.0 else math.inf
+    amplitudes = amplitude_reduction(t, fom_open, fom_closed, oscillation_delay, oscillation_window)
     # Surface position: the actuator's output δ = u / K_h the FCS applies as hinge moments u (as the ROM's
     # surface position); the structure's own hinge rotation TᵢX d is reported beside it.
     cols = [model.input_names.index(x) for x in surfaces]
@@ -264,6 +310,8 @@ def _fly(
     rate_active = np.any(np.abs(command_rate) >= rate_limit * (1.0 - LIMIT_TOLERANCE), axis=1)
     saturated = np.any(np.abs(command) >= position_limit * (1.0 - LIMIT_TOLERANCE), axis=1)
     rom_limits = rom_closed.rate_limit_active()[:n] | rom_closed.saturation_active()[:n]
+    labels, M_y = fed_back_signals(fcs)
+    fed_open, fed_closed = (np.column_stack([r.signal(x)[:n] for x in fcs.sensors]) @ M_y.T for r in (open_run, closed_run))
 
     # Damping: ERA after the first transient and after the limits last acted (FOM or ROM), where the loop is linear.
     # (At least IDENTIFY_MIN_WINDOW of it; where the limits act until later, the whole run from IDENTIFY_START.)
@@ -295,6 +343,8 @@ def _fly(
         "command": command,
         "hinge_open": hinge_open,
         "hinge_closed": hinge_closed,
+        "fed_back_open": fed_open,
+        "fed_back_closed": fed_closed,
     }
     numbers = {
         "scenario": "structure deflected in the target mode's shape, FCS active from t = 0 (the paper's FOM run)",
@@ -311,9 +361,7 @@ def _fly(
         "oscillation": {
             "window_s": oscillation_window,
             "delay_s": oscillation_delay,
-            "amplitude_without_fcs": amp_open,
-            "amplitude_with_fcs": amp_closed,
-            "reduction": reduction,
+            **amplitudes,
         },
         "damping": {
             "target_frequency_hz": target.freq_hz_open,
@@ -346,6 +394,20 @@ def _fly(
         },
         "position_limit_deg": math.degrees(float(np.max(position_limit))),
         "rate_limit_deg_s": math.degrees(float(np.max(rate_limit))),
+        "fed_back_signals": {
+            label: amplitude_reduction(t, fed_open[:, i], fed_closed[:, i], oscillation_delay, oscillation_window)
+            for i, label in enumerate(labels)
+        },
+        "per_surface": {
+            name: surface_activity(
+                t,
+                {"deflection": defl_open[:, i], "hinge": hinge_open[:, i]},
+                {"deflection": defl_closed[:, i], "hinge": hinge_closed[:, i], "command": command[:, i]},
+                float(rate_limit[i]),
+                float(position_limit[i]),
+            )
+            for i, name in enumerate(surfaces)
+        },
         "run_time_s": {"fom_without_fcs": open_s, "fom_with_fcs": closed_s, "rom_both": rom_s},
         "fom_steps_per_second": {"without_fcs": open_run.steps_per_second, "with_fcs": closed_run.steps_per_second},
     }

@@ -31,6 +31,7 @@ from ..fileio import file_sha256
 from ..inputs import unknown_name
 from .config import Setting
 from .flight import condition_of
+from .mimostages import check_mimo_design, design_settings, family, family_prefix, fcs_upstream, run_mimo_design, run_mimo_survey
 from .romstages import analysis_of, load_stage_rom, signals_of
 from .stages import CheckContext, Checked, StageInputs, StageOutput, stage
 
@@ -56,12 +57,6 @@ def _check_design(context: CheckContext) -> Checked:
         s["sample_time"] = fom["dt"]
     if not s["loss_tolerance"] >= 0.0:
         raise context.error("loss_tolerance", f"expected a non-negative damping ratio, got {s['loss_tolerance']}")
-    if s["restarts"] < 0:
-        raise context.error("restarts", f"expected a non-negative count, got {s['restarts']}")
-    if not 2 <= s["order"] <= MAX_ORDER:
-        raise context.error("order", f"expected a compensator order from 2 to {MAX_ORDER}, got {s['order']}")
-    if not 0.0 < s["damping"] < 1.0:
-        raise context.error("damping", f"expected a damping ratio between 0 and 1, got {s['damping']}")
     for name in ("sample_time", "rate_limit", "position_limit"):
         if not s[name] > 0.0:
             raise context.error(name, f"expected a positive value, got {s[name]}")
@@ -69,6 +64,23 @@ def _check_design(context: CheckContext) -> Checked:
         raise context.error("engage_time", f"expected a non-negative time, got {s['engage_time']} s")
     if s["hinge_stiffness"] is not None and not s["hinge_stiffness"] > 0.0:
         raise context.error("hinge_stiffness", f"expected a positive stiffness in N m/rad, got {s['hinge_stiffness']}")
+    prefix = family_prefix(context.stage)
+    if s["kind"] == "mimo":
+        s = check_mimo_design(context, s, signals_of(context))
+        context.facts[f"{prefix}design_mode"] = s["mode"]
+        context.facts[f"{prefix}design_sample_time"] = s["sample_time"]
+        context.facts[f"{prefix}engage_time"] = s["engage_time"]
+        return Checked(s)
+    explicit = context.config.explicit.get(context.stage, frozenset())
+    for name in ("inputs", "outputs", "targets", "altitudes"):
+        if name in explicit:
+            raise context.error(name, "a MIMO setting: give kind = 'mimo', or input and output for a SISO design")
+    if s["restarts"] < 0:
+        raise context.error("restarts", f"expected a non-negative count, got {s['restarts']}")
+    if not 2 <= s["order"] <= MAX_ORDER:
+        raise context.error("order", f"expected a compensator order from 2 to {MAX_ORDER}, got {s['order']}")
+    if not 0.0 < s["damping"] < 1.0:
+        raise context.error("damping", f"expected a damping ratio between 0 and 1, got {s['damping']}")
     digest = None
     if s["compensator"] is not None:
         load_compensator(s["compensator"])
@@ -91,9 +103,9 @@ def _check_design(context: CheckContext) -> Checked:
             s["mode"] = analysis_of(context).least_damped().index
         elif s["mode"] is not None and not 1 <= s["mode"] <= n_aero:
             raise context.error("mode", f"expected an aeroelastic mode number from 1 to {n_aero}, got {s['mode']}")
-    context.facts["design_mode"] = s["mode"]
-    context.facts["design_sample_time"] = s["sample_time"]
-    context.facts["engage_time"] = s["engage_time"]
+    context.facts[f"{prefix}design_mode"] = s["mode"]
+    context.facts[f"{prefix}design_sample_time"] = s["sample_time"]
+    context.facts[f"{prefix}engage_time"] = s["engage_time"]
     return Checked(s, digest=digest)
 
 
@@ -106,6 +118,7 @@ def _check_design(context: CheckContext) -> Checked:
     long=True,
     output="design.json (the design file), compensator.json, damping open and closed loop, margins, requirements",
     settings=(
+        *design_settings(),
         Setting("input", "str", DEFAULT_INPUT, "input mix, e.g. 'ail_left-ail_right' (the differential surface of Eq. 17)"),
         Setting("output", "str", DEFAULT_OUTPUT, "fed-back IMU signal of the ROM, e.g. 'nose.ay'"),
         Setting("mode", "int", None, "aeroelastic mode to damp (default: the least-damped one)"),
@@ -156,6 +169,8 @@ def design_stage(inputs: StageInputs) -> StageOutput:
 
     s = inputs.settings
     rom = load_stage_rom(inputs)
+    if s["kind"] == "mimo":
+        return run_mimo_design(inputs, rom)
     request = DesignRequest(
         input_mix=s["input"],
         output=s["output"],
@@ -187,7 +202,7 @@ def loop_of(inputs: StageInputs):
     from ..design.workflow import loop_of_design
 
     rom = load_stage_rom(inputs)
-    return rom, loop_of_design(rom.dimensionalise(condition_of(inputs)), inputs.upstream["design"].result)
+    return rom, loop_of_design(rom.dimensionalise(condition_of(inputs)), fcs_upstream(inputs, "design").result)
 
 
 # -- survey ----------------------------------------------------------------------------------------
@@ -212,8 +227,10 @@ def survey_stage(inputs: StageInputs) -> StageOutput:
     from ..design.compensator import load_compensator
     from ..design.survey import FIGURES, design_survey
 
+    design = fcs_upstream(inputs, "design")
+    if design.result.get("kind") == "mimo":
+        return run_mimo_survey(inputs, load_stage_rom(inputs), design.path("design"))
     _, loop = loop_of(inputs)
-    design = inputs.upstream["design"]
     survey = design_survey(
         loop,
         load_compensator(design.path("compensator")),
@@ -234,12 +251,12 @@ def survey_stage(inputs: StageInputs) -> StageOutput:
 def ic_mode_of(inputs: StageInputs) -> int:
     """The stage's ``ic_mode``, or the design's target mode when unset."""
     mode = inputs.settings["ic_mode"]
-    return int(inputs.upstream["design"].result["target_mode"]) if mode is None else int(mode)
+    return int(fcs_upstream(inputs, "design").result["target_mode"]) if mode is None else int(mode)
 
 
 def _ic_mode(context: CheckContext, settings: dict) -> None:
     if settings["ic_mode"] is None:
-        settings["ic_mode"] = context.facts.get("design_mode")
+        settings["ic_mode"] = context.facts.get(f"{family_prefix(context.stage)}design_mode")
     signals = signals_of(context)
     if signals is not None and settings["ic_mode"] is not None:
         n_aero = len(analysis_of(context).aeroelastic_modes) if "rom" in context.facts.values else signals["n_modes"]
@@ -254,7 +271,7 @@ def _ic_mode(context: CheckContext, settings: dict) -> None:
 def _check_simulate(context: CheckContext) -> Checked:
     s = dict(context.settings)
     _ic_mode(context, s)
-    engage = s["engage"] if s["engage"] is not None else context.facts.get("engage_time")
+    engage = s["engage"] if s["engage"] is not None else context.facts.get(f"{family_prefix(context.stage)}engage_time")
     if not s["oscillation_window"] > 0.0:
         raise context.error("oscillation_window", f"expected a positive window, got {s['oscillation_window']} s")
     if engage is not None:
@@ -293,13 +310,15 @@ def _check_simulate(context: CheckContext) -> Checked:
 def simulate_stage(inputs: StageInputs) -> StageOutput:
     from ..analysis.modes import open_loop_analysis
     from ..fcs.designfile import load_design
+    from ..fcs.feedback import fed_back_signals
     from ..sim import fast as fastsim
     from ..sim.closedloop import initial_deflection
-    from ..sim.figures import plot_simulation
+    from ..sim.figures import plot_simulation, plot_surfaces
 
     s = inputs.settings
     rom = load_stage_rom(inputs)
-    fcs = load_design(inputs.upstream["design"].path("design"), rom=rom)
+    design = fcs_upstream(inputs, "design")
+    fcs = load_design(design.path("design"), rom=rom)
     if s["engage"] is not None:
         fcs = replace(fcs, engage_time=s["engage"])
     system = rom.dimensionalise(condition_of(inputs))
@@ -315,6 +334,8 @@ def simulate_stage(inputs: StageInputs) -> StageOutput:
     )
     inputs.progress(1, 2, "figures")
     figures = plot_simulation(result, fcs.sensors, inputs.out)
+    if design.result.get("kind") == "mimo":
+        figures["fig14_15_surfaces"] = plot_surfaces(result, inputs.out)
     np.savez(
         inputs.out / "simulation.npz",
         t=result.t,
@@ -335,8 +356,15 @@ def simulate_stage(inputs: StageInputs) -> StageOutput:
             "position_limit_deg": math.degrees(float(np.max(fcs.position_limit))),
             "rate_limit_deg_s": math.degrees(float(np.max(fcs.rate_limit))),
             "oscillation": result.engage_oscillation(fcs.sensors[0], s["oscillation_window"], s["oscillation_delay"]),
+            "per_surface": result.per_surface(),
         }
     )
+    labels, M_y = fed_back_signals(fcs)
+    fed_back = result.outputs @ M_y.T
+    numbers["fed_back_signals"] = {
+        label: result.engage_oscillation_of(label, fed_back[:, i], s["oscillation_window"], s["oscillation_delay"])
+        for i, label in enumerate(labels)
+    }
     return StageOutput(numbers, {**{k: Path(v).name for k, v in figures.items()}, "simulation": "simulation.npz"})
 
 
@@ -373,7 +401,7 @@ def verify_stage(inputs: StageInputs) -> StageOutput:
 
     s = inputs.settings
     rom = load_stage_rom(inputs)
-    design_path = inputs.upstream["design"].path("design")
+    design_path = fcs_upstream(inputs, "design").path("design")
     design = load_design(design_path, rom=rom)
     fcs = design.discretise()
     system = rom.dimensionalise(condition_of(inputs))
@@ -401,3 +429,10 @@ def verify_stage(inputs: StageInputs) -> StageOutput:
         }
     )
     return StageOutput(numbers, {"library": str(library), "header": str(crate / "include" / "asefcs_fcs.h")}, passed=report.passed)
+
+
+# -- the second family (asefcs.pipeline.mimostages): a MIMO design flown beside the SISO one ---------------------
+mimo_design_stage = family(design_stage)
+mimo_survey_stage = family(survey_stage)
+mimo_simulate_stage = family(simulate_stage)
+mimo_verify_stage = family(verify_stage)

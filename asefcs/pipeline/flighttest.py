@@ -14,6 +14,7 @@ from ..errors import BuildError
 from ..fileio import file_sha256
 from .config import Setting
 from .fomstages import FOM, rom_from_fom, stage_model
+from .mimostages import family, family_prefix, fcs_upstream
 from .romstages import load_stage_rom
 from .stages import CheckContext, Checked, StageInputs, StageOutput, Upstream, stage
 
@@ -42,10 +43,11 @@ def _check_flight(context: CheckContext) -> Checked:
     needed = s["oscillation_delay"] + s["oscillation_window"]
     if s["t_end"] < needed:
         raise context.error("t_end", f"expected at least {needed:g} s (oscillation_delay + oscillation_window), got {s['t_end']:g} s")
-    fom, sample = context.facts["fom"], context.facts.get("design_sample_time")
+    prefix = family_prefix(context.stage)
+    fom, sample = context.facts["fom"], context.facts.get(f"{prefix}design_sample_time")
     if sample is not None and abs(sample - fom["dt"]) > 0.01 * fom["dt"]:
         raise context.error(
-            "design.sample_time",
+            f"{prefix}design.sample_time",
             f"the FCS runs once per FOM step: expected the FOM's {fom['dt'] * 1e3:.4g} ms (sample_time = 'fom'), got {sample * 1e3:.4g} ms",
         )
     if fom["n_modes"] < context.facts["signals"]["n_modes"]:
@@ -96,28 +98,25 @@ def flight_test_stage(inputs: StageInputs) -> StageOutput:
     from ..flighttest.flight import TargetMode, fly
 
     s = inputs.settings
-    design = inputs.upstream["design"].result
-    verify = inputs.upstream["verify"]
+    design = fcs_upstream(inputs, "design").result
+    verify = fcs_upstream(inputs, "verify")
     library = verified_library(verify, design["design_hash"])
     model = stage_model(inputs.upstream["fom"].result)
     rom = load_stage_rom(inputs)
     system = rom.at_speed(model.flow.speed, model.flow.rho)
     mode_index = int(design["target_mode"]) if s["ic_mode"] is None else int(s["ic_mode"])
     structural_mode = open_loop_analysis(system).mode(mode_index).structural_name
-    fcs = load_design(inputs.upstream["design"].path("design"), rom=rom)
-    flight = fly(
-        model,
-        system,
-        fcs,
-        library,
-        TargetMode.of_design(design),
-        structural_mode=structural_mode,
-        t_end=s["t_end"],
-        ic_amplitude=s["ic_amplitude"],
-        oscillation_window=s["oscillation_window"],
-        oscillation_delay=s["oscillation_delay"],
-        progress=inputs.progress,
-    )
+    fcs = load_design(fcs_upstream(inputs, "design").path("design"), rom=rom)
+    flight_settings = {
+        "t_end": s["t_end"],
+        "ic_amplitude": s["ic_amplitude"],
+        "oscillation_window": s["oscillation_window"],
+        "oscillation_delay": s["oscillation_delay"],
+        "progress": inputs.progress,
+    }
+    if design.get("kind") == "mimo":
+        return _mimo_flight(inputs, model, system, fcs, library, design, mode_index, flight_settings)
+    flight = fly(model, system, fcs, library, TargetMode.of_design(design), structural_mode=structural_mode, **flight_settings)
     series = flight.series
     inputs.progress(1, 1, "figures")
     files = plot_flight_test(
@@ -137,3 +136,50 @@ def flight_test_stage(inputs: StageInputs) -> StageOutput:
     numbers["damping"].update({"tolerance": s["damping_tolerance"], "met": damped})
     numbers.update({"ic_mode": mode_index, "fcs_library": verify.result["library"], "passed": reduced and damped})
     return StageOutput(numbers, files, passed=reduced and damped)
+
+
+def _mimo_flight(inputs: StageInputs, model, system, fcs, library, design: dict, ic_mode: int, flight_settings: dict) -> StageOutput:
+    """The flight test of a MIMO design: one pair of flights per target mode (:func:`asefcs.flighttest.targets.fly_targets`),
+    the first from ``ic_mode``'s shape; passes when the first fed-back signal's amplitude is ``min_reduction`` times
+    smaller with the FCS and every target's identified damping FOM against ROM lies within ``damping_tolerance``."""
+    from ..analysis.modes import open_loop_analysis
+    from ..flighttest.figures import plot_flight_test, plot_mimo_flight
+    from ..flighttest.flight import TargetMode
+    from ..flighttest.targets import FlightTarget, fly_targets
+
+    s = inputs.settings
+    analysis = open_loop_analysis(system)
+    by_name = {m.structural_name: m.index for m in analysis.aeroelastic_modes}
+    altitude = _flight_altitude(inputs, design)
+    first = analysis.mode(ic_mode).structural_name
+    names = [first] + [t["structural_mode"] for t in design["target_modes"] if t["structural_mode"] != first]
+    targets = [FlightTarget(by_name[n], n, TargetMode.of_mimo_design(design, n, altitude)) for n in names]
+    flight = fly_targets(model, system, fcs, library, targets, **flight_settings)
+    inputs.progress(1, 1, "figures")
+    limits = {"position_limit": float(np.max(fcs.position_limit)), "rate_limit": float(np.max(fcs.rate_limit))}
+    files = plot_flight_test(flight.t, flight.series, inputs.out, signal=fcs.sensors[0], surfaces=list(fcs.surfaces), **limits)
+    files.update(plot_mimo_flight(flight.t, flight.series, inputs.out, fcs=fcs, signals=list(flight.numbers["fed_back_signals"])))
+    np.savez(inputs.out / "flight.npz", t=flight.t, surfaces=np.array(fcs.surfaces), **flight.series)
+    files["flight"] = "flight.npz"
+    numbers = flight.numbers
+    reduced = flight.reduction >= s["min_reduction"]
+    damped = all(t["damping"]["fom_closed_vs_rom_closed"] <= s["damping_tolerance"] for t in numbers["targets"])
+    numbers["oscillation"].update({"min_reduction": s["min_reduction"], "met": reduced})
+    numbers["damping"].update({"tolerance": s["damping_tolerance"], "met": flight.damping_error <= s["damping_tolerance"]})
+    for t in numbers["targets"]:
+        t["damping"]["met"] = t["damping"]["fom_closed_vs_rom_closed"] <= s["damping_tolerance"]
+    verify = fcs_upstream(inputs, "verify")
+    numbers.update({"kind": "mimo", "ic_mode": ic_mode, "fcs_library": verify.result["library"], "passed": reduced and damped})
+    return StageOutput(numbers, files, passed=reduced and damped)
+
+
+def _flight_altitude(inputs: StageInputs, design: dict) -> float:
+    """The ISA altitude of the run's flight condition, or the first design point's where it has none."""
+    from .flight import condition_of
+
+    altitude = condition_of(inputs).altitude
+    return float(design["points"][0]["altitude_m"]) if altitude is None else float(altitude)
+
+
+#: The flight test of the second family of FCS stages (asefcs.pipeline.mimostages).
+mimo_flight_test_stage = family(flight_test_stage)

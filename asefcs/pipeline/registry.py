@@ -7,9 +7,18 @@ and list it here after the stages it requires (the registry refuses anything els
 from __future__ import annotations
 
 from .envelopestage import envelope_stage
-from .fcsstages import design_stage, simulate_stage, survey_stage, verify_stage
+from .fcsstages import (
+    design_stage,
+    mimo_design_stage,
+    mimo_simulate_stage,
+    mimo_survey_stage,
+    mimo_verify_stage,
+    simulate_stage,
+    survey_stage,
+    verify_stage,
+)
 from .flight import FLIGHT
-from .flighttest import flight_test_stage
+from .flighttest import flight_test_stage, mimo_flight_test_stage
 from .fomstages import fom_stage, rombuild_stage
 from .romstages import analyze_stage, flutter_stage, rom_stage
 from .stages import Registry
@@ -29,5 +38,10 @@ STAGES = Registry(
         verify_stage,
         flight_test_stage,
         envelope_stage,
+        mimo_design_stage,
+        mimo_survey_stage,
+        mimo_simulate_stage,
+        mimo_verify_stage,
+        mimo_flight_test_stage,
     ),
 )

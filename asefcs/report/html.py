@@ -11,13 +11,18 @@ report needs no change to show it. Everything is escaped by Jinja2's autoescape.
 from __future__ import annotations
 
 import base64
-import math
 from collections.abc import Callable
 from pathlib import Path
 
 import jinja2
 
 from ..fileio import atomic_write
+from . import mimo
+from .blocks import interval as _interval
+from .blocks import number
+from .blocks import table as _table
+from .blocks import text as _text
+from .blocks import unit as _unit
 
 #: Captions of the figures, by the label a stage gives them.
 CAPTIONS = {
@@ -82,50 +87,6 @@ output <code>{{ s.out }}</code>. Overall: {% if s.passed %}<span class="pass">ev
 {% endfor %}<tr><td class="t">total</td><td></td><td></td><td></td><td>{{ "%.2f"|format(s.total_s) }}</td><td></td></tr></table>
 </body></html>
 """)
-
-
-def number(value, digits: int = 4) -> str:
-    """A number for a table: ``digits`` significant digits, more where that would round a value to ±1 or 0 that is
-    not (a correlation of 0.99997 reads 0.99997, not 1); None is a dash."""
-    if value is None:
-        return "–"
-    if isinstance(value, bool):
-        return "yes" if value else "no"
-    if isinstance(value, int):
-        return str(value)
-    if isinstance(value, float):
-        if not math.isfinite(value):
-            return str(value)
-        text = f"{value:.{digits}g}"
-        while float(text) != value and float(text) in (1.0, -1.0) and digits < 15:
-            digits += 1
-            text = f"{value:.{digits}g}"
-        return text
-    return str(value)
-
-
-def _interval(span, t_end: float) -> str:
-    if span is None:
-        return "never"
-    still = " (still at the end of the run)" if span[1] >= t_end - 1e-9 else ""
-    return f"{span[0]:.3f} s to {span[1]:.3f} s{still}"
-
-
-def _table(caption: str, headers, rows, empty: str | None = None) -> dict:
-    """A table block; a table without rows becomes the sentence ``empty`` (or "caption: none.")."""
-    rows = list(rows)
-    if not rows:
-        return _text(empty or f"{caption}: none.")
-    return {"kind": "table", "caption": caption, "headers": list(headers), "rows": [[number(c) for c in row] for row in rows]}
-
-
-def _unit(signal: str) -> str:
-    """The unit of an IMU signal ``node.channel``: translational accelerations and rotational rates (Eq. 11)."""
-    return "m/s²" if signal.rsplit(".", 1)[-1] in ("ax", "ay", "az") else "rad/s"
-
-
-def _text(text: str) -> dict:
-    return {"kind": "text", "text": text}
 
 
 def _rom(r: dict) -> list[dict]:
@@ -592,9 +553,27 @@ def render_html(summary: dict) -> str:
     sections = []
     for stage in summary["stages"]:
         result = summary["results"][stage["name"]]
-        blocks = SECTIONS.get(stage["name"], generic_section)(result) + _figures(stage)
+        blocks = _renderer(stage["name"], result)(result) + _figures(stage)
         sections.append({"name": stage["name"], "title": f"{stage['name']}: {stage['title']}", "blocks": blocks})
+    compared = mimo.side_by_side(summary["results"])
+    if compared:
+        sections.append({"name": "siso_mimo", "title": "SISO and MIMO designs side by side", "blocks": compared})
     return _PAGE.render(s=summary, sections=sections)
+
+
+def _renderer(name: str, result: dict) -> Callable[[dict], list[dict]]:
+    """The renderer of stage ``name`` (a stage of the second FCS family as its first's); a MIMO design's own, and
+    every surface and fed-back signal after the SISO tables of a simulation or flight test with several."""
+    base = name.removeprefix(mimo.FAMILY)
+    if mimo.is_mimo(result) and base == "design":
+        return mimo.design_section
+    if mimo.is_mimo(result) and base == "survey":
+        return mimo.survey_section
+    render = SECTIONS.get(name, SECTIONS.get(base, generic_section))
+    if base in ("simulate", "flight_test") and len(result.get("fed_back_signals", {})) > 1:
+        where = "ROM" if base == "simulate" else "FOM"
+        return lambda r: render(r) + mimo.surface_tables(r, r["t_end_s"], where)
+    return render
 
 
 def write_html(summary: dict, path: str | Path) -> Path:

@@ -27,6 +27,7 @@ from pathlib import Path
 
 from .. import __version__
 from ..fileio import atomic_write, jsonable
+from . import mimo
 
 FORMAT = "asefcs-run-summary"
 VERSION = 1
@@ -43,7 +44,9 @@ def key_numbers(results: dict) -> dict:
     """The headline numbers of the module docstring, from the stage results present."""
     out = {}
     design = results.get("design")
-    if design is not None:
+    if design is not None and mimo.is_mimo(design):
+        out.update(mimo.design_key_numbers(design))
+    elif design is not None:
         out.update(
             {
                 "input": design["input"],
@@ -117,6 +120,11 @@ def key_numbers(results: dict) -> dict:
     verify = results.get("verify")
     if verify is not None:
         out.update({"verify_passed": verify["passed"], "verify_max_rel_error": verify["max_rel_error"], "verify_rtol": verify["rtol"]})
+    if design is not None and mimo.is_mimo(design):
+        out.update(mimo.channel_key_numbers(results))
+    family = {name.removeprefix(mimo.FAMILY): r for name, r in results.items() if name.startswith(mimo.FAMILY)}
+    if family:
+        out["mimo"] = key_numbers(family)
     return out
 
 

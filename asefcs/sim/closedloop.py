@@ -120,7 +120,11 @@ class SimulationResult:
     def engage_oscillation(self, signal: str, window: float, delay: float) -> dict:
         """The oscillation of ``signal`` (:func:`oscillation_amplitude` over ``window``) just before engage, ``delay``
         after it and at the end of the run, and the reduction before / after."""
-        t, y, engage = self.t, self.output(signal), self.engage_time if self.engage_time is not None else 0.0
+        return self.engage_oscillation_of(signal, self.output(signal), window, delay)
+
+    def engage_oscillation_of(self, signal: str, y: np.ndarray, window: float, delay: float) -> dict:
+        """:meth:`engage_oscillation` of the recorded samples ``y`` of any signal, e.g. a fed-back mix of outputs."""
+        t, engage = self.t, self.engage_time if self.engage_time is not None else 0.0
         before = oscillation_amplitude(t, y, engage - window, window)
         after = oscillation_amplitude(t, y, engage + delay, window)
         at_end = oscillation_amplitude(t, y, float(t[-1]) + self.dt - window, window)
@@ -134,15 +138,31 @@ class SimulationResult:
             "reduction": before / after if after > 0.0 else None,
         }
 
+    def per_surface(self) -> dict:
+        """Per surface: peak deflection, command and rate, and when its own command moved at its rate limit or sat at
+        its position limit (degrees; intervals as in :meth:`summary`)."""
+        t, out = self.t, {}
+        rate = np.abs(self.command_rate) >= self.rate_limit * (1.0 - LIMIT_TOLERANCE)
+        sat = np.abs(self.surface_command) >= self.position_limit * (1.0 - LIMIT_TOLERANCE)
+        for i, name in enumerate(self.surfaces):
+            out[name] = {
+                "peak_deflection_deg": math.degrees(float(np.max(np.abs(self.surface_position[:, i])))),
+                "peak_command_deg": math.degrees(float(np.max(np.abs(self.surface_command[:, i])))),
+                "peak_rate_deg_s": math.degrees(float(np.max(np.abs(self.surface_rate[:, i])))),
+                "rate_limit_active_s": active_interval(t, rate[:, i]),
+                "rate_limit_active_duration_s": float(np.count_nonzero(rate[:, i]) * self.dt),
+                "saturation_active_s": active_interval(t, sat[:, i]),
+                "saturation_active_duration_s": float(np.count_nonzero(sat[:, i]) * self.dt),
+                "position_limit_deg": math.degrees(float(self.position_limit[i])),
+                "rate_limit_deg_s": math.degrees(float(self.rate_limit[i])),
+            }
+        return out
+
     def summary(self) -> dict:
         """Numbers of Figs. 13-15: peak deflection, when the limits were active, RMS before/after engage."""
         t = self.t
         engage = self.engage_time if self.engage_time is not None else 0.0
         before, after = t < engage, t >= engage
-
-        def interval(active: np.ndarray):
-            idx = np.flatnonzero(active)
-            return None if idx.size == 0 else [float(t[idx[0]]), float(t[idx[-1]])]
 
         def rms(x: np.ndarray, mask: np.ndarray):
             return float(np.sqrt(np.mean(x[mask] ** 2))) if np.any(mask) else None
@@ -154,9 +174,9 @@ class SimulationResult:
             "peak_deflection_deg": math.degrees(float(np.max(np.abs(self.surface_position)))),
             "peak_command_deg": math.degrees(float(np.max(np.abs(self.surface_command)))),
             "peak_rate_deg_s": math.degrees(float(np.max(np.abs(self.surface_rate)))),
-            "rate_limit_active_s": interval(rate),
+            "rate_limit_active_s": active_interval(t, rate),
             "rate_limit_active_duration_s": float(np.count_nonzero(rate) * self.dt),
-            "saturation_active_s": interval(sat),
+            "saturation_active_s": active_interval(t, sat),
             "saturation_active_duration_s": float(np.count_nonzero(sat) * self.dt),
             "fault": self.fault,
             "outputs": {
@@ -164,6 +184,12 @@ class SimulationResult:
                 for i, name in enumerate(self.output_names)
             },
         }
+
+
+def active_interval(t: np.ndarray, active: np.ndarray) -> list[float] | None:
+    """[first, last] time at which ``active`` holds, or None."""
+    idx = np.flatnonzero(active)
+    return None if idx.size == 0 else [float(t[idx[0]]), float(t[idx[-1]])]
 
 
 def n_samples(t_end: float, dt: float) -> int:

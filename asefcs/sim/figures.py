@@ -14,7 +14,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from ..plotting import save_figure
-from .closedloop import SimulationResult
+from .closedloop import LIMIT_TOLERANCE, SimulationResult
 
 #: Limit-activity intervals closer than this are shaded as one (s).
 MERGE_GAP_S = 0.05
@@ -106,3 +106,44 @@ def plot_simulation(result: SimulationResult, sensors, out: Path) -> dict[str, s
             "rate limit (deg/s)",
         ),
     }
+
+
+def plot_surfaces(result: SimulationResult, out: Path, name: str = "fig14_15_surfaces") -> str:
+    """Figs. 14-15 of every surface on its own row: position with its position limit and rate with its rate limit,
+    each shaded where that surface's own rate limit or saturation acted (a MIMO design moves several surfaces,
+    each against its own limits)."""
+    t, n_s = result.t, len(result.surfaces)
+    pos, rate = np.degrees(result.surface_position), np.degrees(result.surface_rate)
+    cmd_rate = np.abs(result.command_rate) >= result.rate_limit * (1.0 - LIMIT_TOLERANCE)
+    sat = np.abs(result.surface_command) >= result.position_limit * (1.0 - LIMIT_TOLERANCE)
+    fig = Figure(figsize=(13, 2.3 * n_s + 0.8))
+    axes = fig.subplots(n_s, 2, sharex=True, squeeze=False)
+    for i, surface in enumerate(result.surfaces):
+        for col, (values, limit, what, unit) in enumerate(
+            (
+                (pos[:, i], np.degrees(result.position_limit[i]), "position", "deg"),
+                (rate[:, i], np.degrees(result.rate_limit[i]), "rate", "deg/s"),
+            )
+        ):
+            ax = axes[i, col]
+            ax.plot(t, values, lw=0.7, color="tab:blue")
+            peak = float(np.max(np.abs(values))) or 1.0
+            if limit <= LIMIT_IN_VIEW * peak:
+                for sign in (1, -1):
+                    ax.axhline(sign * limit, color="k", ls=":", lw=0.8, label=f"{what} limit" if sign == 1 else None)
+            else:
+                ax.text(0.01, 0.05, f"{what} limit ±{limit:.3g} {unit} (off this scale)", transform=ax.transAxes, fontsize=7)
+            _shade(ax, t, cmd_rate[:, i], "tab:red", "rate limit active")
+            _shade(ax, t, sat[:, i], "tab:orange", "saturation active")
+            if result.engage_time is not None:
+                ax.axvline(result.engage_time, color="k", ls="--", lw=0.8, label="engage")
+            ax.set_ylabel(f"{surface}\n{what} ({unit})", fontsize=8)
+            ax.grid(True, lw=0.3)
+            if ax.get_legend_handles_labels()[0]:
+                ax.legend(fontsize=6, loc="upper right")
+    axes[0, 0].set_title("Fig. 14 per surface: position (actuator output)")
+    axes[0, 1].set_title("Fig. 15 per surface: rate")
+    for col in range(2):
+        axes[-1, col].set_xlabel("time (s)")
+    fig.tight_layout()
+    return str(save_figure(fig, Path(out) / f"{name}.png"))
