@@ -6,6 +6,8 @@ under ``OUT/cache``; ``--force`` recomputes them) and writes ``OUT/report.html``
 figures embedded) and ``OUT/summary.json``. ``demo`` is ``run`` on the built-in configuration
 ``examples/demo.toml``: the reference fighter's FOM at Mach 0.7 and 10,000 ft, the ROM built from it,
 differential aileron to nose lateral acceleration, and the flight test of the compiled FCS in the FOM.
+``demo --mimo`` runs ``data/demo_mimo.toml``: the same, and beside it a MIMO design (docs/mimo.md) flown through
+the same chain by the second family of FCS stages, the two side by side in the report.
 ``--quick`` takes each setting's quick value: a coarser FOM and shorter runs.
 
 Exit status: 0 when every stage passed, 1 when a stage did not (the design missed a requirement,
@@ -24,6 +26,8 @@ from .common import output_dir, print_json
 
 #: The built-in configuration of ``asefcs demo``, beside the package like the code-generation templates.
 DEMO_CONFIG = package_path("data", "demo.toml")
+#: The built-in configuration of ``asefcs demo --mimo``: the demo's SISO design and a MIMO design side by side.
+DEMO_MIMO_CONFIG = package_path("data", "demo_mimo.toml")
 
 
 def register(subparsers) -> None:
@@ -43,7 +47,10 @@ def register(subparsers) -> None:
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    _common(demo_parser, default_out="out/demo")
+    _common(demo_parser, default_out="out/demo (out/demo_mimo with --mimo)")
+    demo_parser.add_argument(
+        "--mimo", action="store_true", help="also fly a MIMO design (docs/mimo.md) beside the SISO one: data/demo_mimo.toml"
+    )
     demo_parser.set_defaults(run=demo, config=None, schema=False)
 
 
@@ -67,9 +74,10 @@ def run(args: argparse.Namespace) -> int:
 
 
 def demo(args: argparse.Namespace) -> int:
-    if not DEMO_CONFIG.is_file():
-        raise ConfigError("the built-in demo configuration is missing (it ships as package data)", file=str(DEMO_CONFIG))
-    return _run(DEMO_CONFIG, args.out if args.out is not None else str(Path("out") / "demo"), args)
+    config = DEMO_MIMO_CONFIG if args.mimo else DEMO_CONFIG
+    if not config.is_file():
+        raise ConfigError("the built-in demo configuration is missing (it ships as package data)", file=str(config))
+    return _run(config, args.out if args.out is not None else str(Path("out") / config.stem), args)
 
 
 def _run(config_path, out: str, args: argparse.Namespace) -> int:

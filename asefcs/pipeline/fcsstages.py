@@ -432,7 +432,7 @@ def verify_stage(inputs: StageInputs) -> StageOutput:
 
 
 # -- the second family (asefcs.pipeline.mimostages): a MIMO design flown beside the SISO one ---------------------
-mimo_design_stage = family(design_stage)
-mimo_survey_stage = family(survey_stage)
+mimo_design_stage = family(design_stage, "FCS design: MIMO oscillation-reduction compensator over several flight conditions")
+mimo_survey_stage = family(survey_stage, "MIMO design survey: poles, S and T, disk margin, loops with the others closed, time responses")
 mimo_simulate_stage = family(simulate_stage)
 mimo_verify_stage = family(verify_stage)

@@ -39,14 +39,15 @@ def fcs_upstream(inputs: StageInputs, base: str) -> Upstream:
     return inputs.upstream[base] if base in inputs.upstream else inputs.upstream[FAMILY + base]
 
 
-def family(stage: Stage) -> Stage:
-    """The stage ``stage`` of the second family: its name and the FCS stages it requires prefixed, ``kind`` "mimo"."""
+def family(stage: Stage, title: str | None = None) -> Stage:
+    """The stage ``stage`` of the second family: its name and the FCS stages it requires prefixed, ``kind`` "mimo";
+    ``title`` in place of the stage's own."""
     fcs = ("design", "survey", "simulate", "verify", "flight_test")
     settings = tuple(replace(s, default="mimo") if s.name == "kind" else s for s in stage.settings)
     return replace(
         stage,
         name=FAMILY + stage.name,
-        title=f"{stage.title} (second FCS)",
+        title=f"{title or stage.title} (second FCS)",
         requires=tuple(FAMILY + r if r in fcs else r for r in stage.requires),
         settings=settings,
         by_default=lambda sections: False,
@@ -62,7 +63,12 @@ def design_settings() -> tuple[Setting, ...]:
         Setting("inputs", "strings", None, "MIMO: input mixes, e.g. ['ail_left-ail_right', 'flap_left-flap_right']"),
         Setting("outputs", "strings", None, "MIMO: fed-back IMU signals or mixes, e.g. ['nose.ay', 'wingtip_left.az-wingtip_right.az']"),
         Setting("targets", "strings", None, "MIMO: target modes and damping ratios 'MODE:DAMPING', e.g. ['11:0.03', '8:0.01']"),
-        Setting("altitudes", "numbers", None, "MIMO: design altitudes, e.g. ['10000ft', '0ft'] (default the [flight] altitude)", "length"),
+        Setting(
+            "altitudes",
+            "strings",
+            None,
+            "MIMO: design altitudes, the first numbering the target modes, e.g. ['10000ft', '0ft'] (default the [flight] altitude)",
+        ),
         Setting("iterations", "int", ITERATIONS, "MIMO: optimiser iterations per stage of the tuning"),
     )
 
@@ -72,6 +78,7 @@ def check_mimo_design(context: CheckContext, s: dict, signals: dict | None) -> d
     from ..design.mimocheck import LOSS_TOLERANCE
     from ..design.mimodesign import parse_targets
     from ..fcs.mixer import mixer
+    from ..units import parse_quantity
     from .flight import flight_condition
     from .romstages import analysis_of
 
@@ -105,6 +112,13 @@ def check_mimo_design(context: CheckContext, s: dict, signals: dict | None) -> d
         if condition.altitude is None or not math.isfinite(condition.altitude):
             raise context.error("altitudes", "the [flight] condition has no ISA altitude: give the design altitudes")
         s["altitudes"] = (condition.altitude,)
+    else:
+        try:
+            s["altitudes"] = tuple(parse_quantity(a, "length", field="altitudes") for a in s["altitudes"])
+        except UserError as error:
+            raise context.error("altitudes", error.reason) from None
+        if not s["altitudes"] or len(set(s["altitudes"])) < len(s["altitudes"]):
+            raise context.error("altitudes", f"expected distinct altitudes, got {list(s['altitudes'])}")
     if signals is not None:
         for name, names, kind in (("inputs", signals["input_names"], "surface"), ("outputs", signals["output_names"], "signal")):
             try:
