@@ -28,6 +28,10 @@ def save_figure(figure: Figure, path: str | os.PathLike, *, dpi: int = DPI) -> P
     return Path(path)
 
 
+#: The box of a note drawn over the curves.
+NOTE_BOX = {"facecolor": "white", "edgecolor": "0.6", "boxstyle": "round", "alpha": 0.9}
+
+
 #: Line styles cycled after every 20 colours, so that up to 80 curves of one plot are told apart.
 LINE_STYLES = ("-", "--", "-.", ":")
 

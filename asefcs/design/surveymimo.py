@@ -183,7 +183,7 @@ def _disk(hz: np.ndarray, alpha: np.ndarray, required: float, out: Path) -> str:
     ax.plot(hz[k], alpha[k], "kv", ms=6, label=f"least α {alpha[k]:.3f} at {hz[k]:.2f} Hz")
     ax.set(xlabel="frequency (Hz)", ylabel="α (clipped at 2)", title="Disk margin at the plant input against frequency", ylim=(0, 2.05))
     ax.grid(True, which="both", lw=0.3)
-    ax.legend(fontsize=8, loc="upper right")
+    ax.legend(fontsize=8, loc="lower left")
     return _save(fig, out, "mimo_disk")
 
 

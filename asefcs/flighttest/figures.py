@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from ..plotting import save_figure
+from ..plotting import NOTE_BOX, save_figure
 
 
 def _axes(title: str, ylabel: str):
@@ -135,7 +135,14 @@ def plot_mimo_flight(t: np.ndarray, series: dict, out: Path, *, fcs, signals) ->
                 for sign in (1, -1):
                     ax.axhline(sign * math.degrees(limit), color="k", ls=":", lw=0.8, label=f"{what} limit" if sign == 1 else None)
             else:
-                ax.text(0.01, 0.05, f"{what} limit ±{math.degrees(limit):.3g} {unit} (off this scale)", transform=ax.transAxes, fontsize=7)
+                ax.text(
+                    0.01,
+                    0.05,
+                    f"{what} limit ±{math.degrees(limit):.3g} {unit} (off this scale)",
+                    transform=ax.transAxes,
+                    fontsize=7,
+                    bbox=NOTE_BOX,
+                )
             for active, color, label in ((rate_active, "tab:red", "rate limit active"), (saturated, "tab:orange", "saturation active")):
                 if np.any(active):
                     ax.fill_between(t, 0, 1, where=active, transform=ax.get_xaxis_transform(), color=color, alpha=0.2, lw=0, label=label)

@@ -17,7 +17,11 @@ algorithm (:func:`asefcs.analysis.identify.identify_modes`, Juang & Pappa 1985) 
 signal of the FOM and the ROM alike, open and closed loop, against the design's prediction; the
 correlation of the fed-back signal ROM against FOM, open and closed loop; peak surface deflection and
 rate, the intervals in which the FCS's rate limit and saturation acted, and the wall time of each run (side by
-side: each longer than alone, together shorter).
+side: each longer than alone, together shorter). The fed-back signal of these numbers is the design's first
+sensor; beside them, ``fed_back_signals`` holds the amplitudes of every signal the FCS feeds back (its output mixes,
+:func:`asefcs.fcs.feedback.fed_back_signals`) and ``per_surface`` every surface's peaks and the intervals in which
+its own rate limit and saturation acted. A design with several target modes flies once per target
+(:mod:`asefcs.flighttest.targets`).
 
 An engage-while-oscillating scenario (the ROM's Figs. 13-15, engaged at 15 s into a large
 oscillation, rate-limited for seconds) is the ROM simulation's (:mod:`asefcs.sim`), not this check.

@@ -6,6 +6,7 @@
   :func:`asefcs.fcs.designfile.save_design`); passes when every requirement is met (target damping, no mode
   loses damping beyond ``loss_tolerance``, 6 dB / 45 deg margins, stable closed loop). ``sample_time =
   "fom"`` takes the FOM's time step (the FCS of the flight test runs once per FOM step).
+  ``kind = "mimo"``: a MIMO design instead (:mod:`.mimostages`, docs/mimo.md).
 * ``survey``: root loci, initial-condition response, input sensitivity, Bode plots (:mod:`asefcs.design.survey`).
 * ``simulate``: the sampled-data closed loop of the ROM with rate limit and saturation, engaged at the
   design's engage time (:func:`asefcs.sim.fast.simulate`); the oscillation amplitude of the fed-back

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from ..plotting import save_figure
+from ..plotting import NOTE_BOX, save_figure
 from .closedloop import LIMIT_TOLERANCE, SimulationResult
 
 #: Limit-activity intervals closer than this are shaded as one (s).
@@ -132,7 +132,7 @@ def plot_surfaces(result: SimulationResult, out: Path, name: str = "fig14_15_sur
                 for sign in (1, -1):
                     ax.axhline(sign * limit, color="k", ls=":", lw=0.8, label=f"{what} limit" if sign == 1 else None)
             else:
-                ax.text(0.01, 0.05, f"{what} limit ±{limit:.3g} {unit} (off this scale)", transform=ax.transAxes, fontsize=7)
+                ax.text(0.01, 0.05, f"{what} limit ±{limit:.3g} {unit} (off this scale)", transform=ax.transAxes, fontsize=7, bbox=NOTE_BOX)
             _shade(ax, t, cmd_rate[:, i], "tab:red", "rate limit active")
             _shade(ax, t, sat[:, i], "tab:orange", "saturation active")
             if result.engage_time is not None:
