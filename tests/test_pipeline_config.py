@@ -79,7 +79,9 @@ def test_units_are_parsed_to_si_and_paths_resolved_from_the_config_directory(tmp
     assert c.section("design")["rate_limit"] == pytest.approx(90.0 * 3.141592653589793 / 180.0)
     assert c.section("design")["compensator"] == str((tmp_path / "sub" / "k.json").resolve())
     second_fcs = tuple(n for n in STAGES.names() if n.startswith("mimo_"))  # run only when listed (asefcs.pipeline.mimostages)
-    assert c.stages == tuple(n for n in STAGES.names() if not STAGES[n].fom and n not in second_fcs), "the example ROM: no FOM stage by default"
+    assert c.stages == tuple(n for n in STAGES.names() if not STAGES[n].fom and n not in second_fcs), (
+        "the example ROM: no FOM stage by default"
+    )
 
 
 def test_schema_lists_every_setting_of_every_stage():
