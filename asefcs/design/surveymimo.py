@@ -232,12 +232,16 @@ def _time(plant: MimoPlant, closed: control.StateSpace, targets, out: Path) -> t
             ax = axes[row, i]
             ax.plot(t, y_open[i], lw=0.6, color="tab:gray", label="open loop")
             ax.plot(t, y_closed[i], lw=0.8, color="tab:blue", label="closed loop")
-            unit = " (m/s²)" if label.endswith(("ax", "ay", "az")) else ""
-            ax.set(ylabel=f"{label}{unit}", title=f"mode {mode} ({name}) deflected: {label}")
+            ax.set_ylabel("m/s²" if label.endswith(("ax", "ay", "az")) else "rad/s")
+            if row == 0:
+                ax.set_title(label, fontsize=10)
+        axes[row, 0].set_ylabel(f"mode {mode} deflected\n{name}\n\n{axes[row, 0].get_ylabel()}", fontsize=8)
         ax = axes[row, n_y]
         for i, surface in enumerate(plant.surfaces):
             ax.plot(t, np.degrees(surfaces[i]), lw=0.8, ls=LINE_STYLES[i % len(LINE_STYLES)], label=surface)
-        ax.set(ylabel="surface command (deg)", title="surface commands T·c (limits inactive)")
+        ax.set_ylabel("deg")
+        if row == 0:
+            ax.set_title("surface commands T·c (limits inactive)", fontsize=10)
         for ax in axes[row]:
             ax.grid(True, lw=0.3)
             ax.legend(fontsize=6, loc="upper right")
