@@ -31,6 +31,10 @@ def save_figure(figure: Figure, path: str | os.PathLike, *, dpi: int = DPI) -> P
     return Path(path)
 
 
+#: The box of a note drawn over the curves.
+NOTE_BOX = {"facecolor": "white", "edgecolor": "0.6", "boxstyle": "round", "alpha": 0.9}
+
+
 #: ``arrowprops`` of a label's leader line that starts at the middle of the label's right, bottom or left side.
 #: Without ``patchA`` matplotlib starts it at the label's centre and clips it to the label's box by bisecting the
 #: curve in Python at every draw: a third of the time of the survey's figures, for the same line.
