@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import control
 import numpy as np
@@ -68,6 +68,7 @@ class MimoPlant:
     _modal: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
     _surface: tuple
     _channel: tuple
+    _cache: dict = field(default_factory=dict, repr=False)
 
     @property
     def n_u(self) -> int:
@@ -82,11 +83,13 @@ class MimoPlant:
         return self.system.condition
 
     def loop_modes(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """(λ, V, V⁻¹, the index in λ of each aeroelastic mode's eigenvalue): the modal decomposition of the loop plant."""
-        A = np.asarray(self.plant.A, dtype=float)
-        lam, V = np.linalg.eig(A)
-        aero = np.array([int(np.argmin(np.abs(lam - m.eigenvalue))) for m in self.open_loop.aeroelastic_modes])
-        return lam, V, np.linalg.inv(V), aero
+        """(λ, V, V⁻¹, the index in λ of each aeroelastic mode's eigenvalue): the modal decomposition of the loop plant,
+        computed once (every check and the residues of :mod:`asefcs.design.mimocheck` reuse it)."""
+        if "loop_modes" not in self._cache:
+            lam, V = np.linalg.eig(np.asarray(self.plant.A, dtype=float))
+            aero = np.array([int(np.argmin(np.abs(lam - m.eigenvalue))) for m in self.open_loop.aeroelastic_modes])
+            self._cache["loop_modes"] = (lam, V, np.linalg.inv(V), aero)
+        return self._cache["loop_modes"]
 
     def mode_by_structure(self, structural_name: str):
         """The aeroelastic mode of this point that came from the structural mode ``structural_name``."""

@@ -40,7 +40,7 @@ from dataclasses import dataclass, field
 import control
 import numpy as np
 
-from ..analysis.modes import damping_ratio, modal_decomposition
+from ..analysis.modes import damping_ratio
 from ..errors import ConfigError
 from .loop import GAIN_MARGIN_DB, PHASE_MARGIN_DEG, Margins, check_loss_tolerance, loop_margins
 from .mimo import MimoPlant, closed_loop, closed_loop_modes, modal_form, modal_response
@@ -250,8 +250,7 @@ def loop_at_a_time(L_s: np.ndarray) -> np.ndarray:
 def target_residues(plant: MimoPlant, names: Sequence[str]) -> np.ndarray:
     """|v_j| |w_j| per target and signal: (n_targets, n_y, n_u) magnitudes of the residues C x_j y_j B (Eq. 16) of the
     loop plant at each target mode."""
-    A = np.asarray(plant.plant.A)
-    lam, X, Y = modal_decomposition(A)
+    lam, X, Y, _ = plant.loop_modes()
     out = []
     for name in names:
         j = int(np.argmin(np.abs(lam - plant.mode_by_structure(name).eigenvalue)))

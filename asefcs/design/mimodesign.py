@@ -19,6 +19,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import control
+from threadpoolctl import threadpool_limits
 
 from ..errors import ConfigError
 from ..fcs.designfile import save_design
@@ -138,7 +139,13 @@ def design_mimo(rom: Rom, request: MimoRequest) -> MimoOutcome:
     """The MIMO design of ``request`` on ``rom`` (module docstring); with no target any input reaches, the zero
     compensator is evaluated (nothing to tune) and the report says so. Of the tuning's candidates
     (:func:`~.mimotune.tune`) the last that meets every requirement is taken, else the one of least
-    :meth:`~.mimocheck.MimoReport.shortfall`."""
+    :meth:`~.mimocheck.MimoReport.shortfall`. BLAS runs on one thread: its matrices (about 110 states) are too small to
+    gain from more, and on a loaded machine extra threads cost several times the work in waiting."""
+    with threadpool_limits(limits=1, user_api="blas"):
+        return _design_mimo(rom, request)
+
+
+def _design_mimo(rom: Rom, request: MimoRequest) -> MimoOutcome:
     start_wall, start_cpu = time.perf_counter(), time.process_time()
     plants = plants_of(rom, request)
     requirements = requirements_of(plants[0], request)
