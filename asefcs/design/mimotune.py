@@ -25,7 +25,9 @@ open-loop aeroelastic modes by participation factors (Hungarian assignment, :mod
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Sequence
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
@@ -38,7 +40,7 @@ from .mimocheck import MimoRequirements
 from .structured import ModalChannels
 
 #: Internal margins over the requirements: relative damping, dB, degrees, relative disk margin, share of the loss tolerance.
-_DAMPING_SLACK, _GM_SLACK_DB, _PM_SLACK_DEG, _DISK_SLACK, _LOSS_SHARE = 0.01, 0.3, 1.5, 0.03, 0.8
+_DAMPING_SLACK, _GM_SLACK_DB, _PM_SLACK_DEG, _DISK_SLACK, _LOSS_SHARE = 0.03, 0.3, 1.5, 0.03, 0.6
 #: A closed-loop pole not assigned to an aeroelastic mode must reach that mode's damping when |λ| is within the first
 #: relative distance of the mode's |λ|, less beyond, nothing from the second on (:func:`_bump`).
 _NEAR = (0.04, 0.12)
@@ -185,6 +187,7 @@ class Problem:
         self.points = [self._point(p, grid_points) for p in plants]
         self.active = list(range(len(self.points)))
         self.evaluations = 0
+        self.pool: ThreadPoolExecutor | None = None
 
     def _point(self, plant: MimoPlant, grid_points: int) -> _Point:
         # the structural band once more, densely: the peaks of S move with the closed-loop poles
@@ -227,14 +230,20 @@ class Problem:
         channels = self.layout.channels(x)
         A_k, B_k, C_k, _ = channels.matrices()
         total, G_A, G_B, G_C = 0.0, np.zeros_like(A_k), np.zeros_like(B_k), np.zeros_like(C_k)
-        H_parts = []
-        for point in (self.points[i] for i in self.active):
-            value, g_a, g_b, g_c = self._eigen_terms(point, A_k, B_k, C_k)
+        points = [self.points[i] for i in self.active]
+        # the eigenvalue and the frequency terms of every point are independent: numpy's eig, inv and svd release the GIL
+        tasks = [(self._eigen_terms, (p, A_k, B_k, C_k)) for p in points] + [(self._frequency_terms, (p, channels)) for p in points]
+        if self.pool is None:
+            results = [task(*args) for task, args in tasks]
+        else:
+            results = [f.result() for f in [self.pool.submit(task, *args) for task, args in tasks]]
+        for value, g_a, g_b, g_c in results[: len(points)]:
             total += value
             G_A += g_a
             G_B += g_b
             G_C += g_c
-            value, H, f = self._frequency_terms(point, channels)
+        H_parts = []
+        for point, (value, H, f) in zip(points, results[len(points) :]):
             total += value
             H_parts.append((point, H, f))
         grad = self._chain(x, channels, G_A, G_B, G_C, H_parts)
@@ -448,8 +457,11 @@ STAGES = (
 #: Penalty weight ρ of every stage, and the weight of the effort (1 at the seed).
 RHO = 1e3
 EFFORT_WEIGHT = 0.01
-#: L-BFGS-B iterations per stage.
+#: L-BFGS-B iterations per stage, and its relative tolerance on J (a stage that gains less per step has converged).
 ITERATIONS = 150
+FTOL = 1e-9
+#: Threads evaluating the terms of J (at most the cores there are).
+WORKERS = 2
 
 
 def tune(
@@ -463,6 +475,15 @@ def tune(
     :data:`RHO`. Returns the result of every stage that asks all of every target's damping: near coalescing
     closed-loop poles the eigenvalue sensitivities hold in a small neighbourhood only, so a later stage can end
     worse than an earlier one, and the caller chooses by the exact check."""
+    with ThreadPoolExecutor(max(1, min(WORKERS, os.cpu_count() or 1))) as pool:
+        problem.pool = pool
+        try:
+            return _continuation(problem, x0, stages, iterations)
+        finally:
+            problem.pool = None
+
+
+def _continuation(problem: Problem, x0: np.ndarray, stages: Sequence[tuple[float, float, bool]], iterations: int) -> list[np.ndarray]:
     problem.rho, problem.effort_scale, problem.active = 0.0, 1.0, [0]
     problem.effort_scale = max(problem.effort(x0), 1e-300) / EFFORT_WEIGHT
     x = np.asarray(x0, dtype=float)
@@ -479,7 +500,7 @@ def tune(
             jac=True,
             method="L-BFGS-B",
             bounds=problem.layout.trust_region(x),
-            options={"maxiter": iterations, "ftol": 1e-12, "gtol": 1e-10},
+            options={"maxiter": iterations, "ftol": FTOL, "gtol": 1e-10},
         )
         x = result.x
         problem(x)
