@@ -18,15 +18,25 @@ from .fileio import atomic_write
 
 #: Resolution of every PNG (dots per inch).
 DPI = 150
+#: zlib level of the PNGs: 1 rather than PIL's default 6 saves a figure 14 % faster for a file 6 % larger (measured
+#: on a 4-panel figure of 80 curves at 150 dpi: 0.49 s against 0.56 s of CPU, 1.23 MB against 1.16 MB).
+PNG_COMPRESS_LEVEL = 1
 
 
 def save_figure(figure: Figure, path: str | os.PathLike, *, dpi: int = DPI) -> Path:
     """Render ``figure`` to a PNG at ``path`` (write, then rename), cropped to what it draws."""
     FigureCanvasAgg(figure)
     with atomic_write(path, "wb") as handle:
-        figure.savefig(handle, format="png", dpi=dpi, bbox_inches="tight")
+        figure.savefig(handle, format="png", dpi=dpi, bbox_inches="tight", pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL})
     return Path(path)
 
+
+#: ``arrowprops`` of a label's leader line that starts at the middle of the label's right, bottom or left side.
+#: Without ``patchA`` matplotlib starts it at the label's centre and clips it to the label's box by bisecting the
+#: curve in Python at every draw: a third of the time of the survey's figures, for the same line.
+LEADER_FROM_RIGHT = {"relpos": (1.0, 0.5), "patchA": None}
+LEADER_FROM_BOTTOM = {"relpos": (0.5, 0.0), "patchA": None}
+LEADER_FROM_LEFT = {"relpos": (0.0, 0.5), "patchA": None}
 
 #: Line styles cycled after every 20 colours, so that up to 80 curves of one plot are told apart.
 LINE_STYLES = ("-", "--", "-.", ":")
