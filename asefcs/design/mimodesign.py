@@ -150,7 +150,7 @@ def _design_mimo(rom: Rom, request: MimoRequest) -> MimoOutcome:
     plants = plants_of(rom, request)
     requirements = requirements_of(plants[0], request)
     channels, omegas = seed(plants[0], requirements, request.order)
-    layout = mimotune.Layout.for_seed(channels, omegas)
+    layout = structured.Layout.for_seed(channels, omegas)
     problem = mimotune.Problem(plants, requirements, layout)
     candidates = [layout.to_vector(channels)]
     if any(reachable(plants[0], requirements.target_names)):

@@ -20,6 +20,9 @@ independent signals as target modes the channel for j leaves the other targets w
 (modal filtering). The section's phase at λ_j and its gain make Δλ_j = −Δζ_j |λ_j| (a pure leftward shift
 to the target damping), the phase split between the band-pass's detuning and the lead/lag sections as
 in :mod:`asefcs.design.automatic`.
+
+Parameters (:class:`Layout`): the vector the tuner (:mod:`asefcs.design.mimotune`) moves, with ∂ ln f/∂θ of each
+section (:func:`section_log_derivatives`).
 """
 
 from __future__ import annotations
@@ -43,6 +46,8 @@ _PROJECTION_THRESHOLD = 0.3
 _CROSS_COUPLING = 0.1
 #: Lead/lag sections of a seed are centred from ω_t / this to ω_t times this.
 _CENTRE_SPREAD = 1.3
+#: Trust region of a stage of :func:`asefcs.design.mimotune.tune`: on the sections' log-parameters, and on the blends relative to their norms.
+_LOG_STEP, _BLEND_STEP = 0.7, 0.5
 
 
 @dataclass(frozen=True, eq=False)
@@ -215,3 +220,76 @@ def seed_channels(
         sensor.append(b * math.sqrt(magnitude))
         command.append(sign * c * math.sqrt(magnitude))
     return ModalChannels(tuple(sections), np.array(sensor), np.array(command))
+
+
+class Layout:
+    """The optimisation vector of :class:`ModalChannels`: per channel the section's log(ω_b/ω_t), logit of ζ_b,
+    log(a_i/ω_t), log(b_i/ω_t), then the sensor blend (each signal scaled by ``signal_scale``) and the command blend.
+
+    :meth:`for_seed` chooses the scales so that the seed's sensor blends are as large as its command blends."""
+
+    def __init__(self, orders: Sequence[int], omegas: Sequence[float], signal_scale: np.ndarray, n_u: int):
+        self.orders, self.omegas = tuple(orders), tuple(omegas)
+        self.signal_scale = np.asarray(signal_scale, dtype=float)
+        self.n_y, self.n_u = self.signal_scale.size, n_u
+        self.sizes = [2 * order - 2 for order in self.orders]
+
+    @classmethod
+    def for_seed(cls, seed: ModalChannels, omegas: Sequence[float]) -> Layout:
+        b = np.sqrt(np.mean(seed.sensor_blends**2, axis=0))
+        c = float(np.sqrt(np.mean(seed.command_blends**2)))
+        scale = np.where(b > 0.0, c / np.where(b > 0.0, b, 1.0), 1.0) if c > 0.0 else np.ones_like(b)
+        return cls(tuple(s.order for s in seed.sections), omegas, scale, seed.n_u)
+
+    @property
+    def size(self) -> int:
+        return sum(n + self.n_y + self.n_u for n in self.sizes)
+
+    def split(self, x: np.ndarray):
+        start = 0
+        for n in self.sizes:
+            yield x[start : start + n], x[start + n : start + n + self.n_y], x[start + n + self.n_y : start + n + self.n_y + self.n_u]
+            start += n + self.n_y + self.n_u
+
+    def section(self, theta: np.ndarray, j: int) -> BandPassLeadLag:
+        return BandPassLeadLag.from_vector(np.concatenate([[0.0], theta]), self.omegas[j], 1.0)
+
+    def trust_region(self, x: np.ndarray) -> list[tuple[float, float]]:
+        """Bounds of one stage about ``x``: ±:data:`_LOG_STEP` on the sections' parameters, each blend entry within
+        :data:`_BLEND_STEP` of its blend's norm: a stage refines the last one's compensator instead of jumping to
+        another basin (L-BFGS-B's first step follows the gradient as far as its line search allows)."""
+        bounds = []
+        for theta, b, c in self.split(np.asarray(x, dtype=float)):
+            bounds += [(t - _LOG_STEP, t + _LOG_STEP) for t in theta]
+            for blend in (b, c):
+                step = _BLEND_STEP * max(float(np.linalg.norm(blend)), 1e-12)
+                bounds += [(v - step, v + step) for v in blend]
+        return bounds
+
+    def channels(self, x: np.ndarray) -> ModalChannels:
+        parts = list(self.split(np.asarray(x, dtype=float)))
+        return ModalChannels(
+            tuple(self.section(theta, j) for j, (theta, _, _) in enumerate(parts)),
+            np.array([b / self.signal_scale for _, b, _ in parts]),
+            np.array([c for _, _, c in parts]),
+        )
+
+    def to_vector(self, channels: ModalChannels) -> np.ndarray:
+        out = []
+        for j, (section, b, c) in enumerate(zip(channels.sections, channels.sensor_blends, channels.command_blends)):
+            out += [section.to_vector(self.omegas[j])[1:], b * self.signal_scale, c]
+        return np.concatenate(out)
+
+
+def section_log_derivatives(section: BandPassLeadLag, s: np.ndarray) -> np.ndarray:
+    """∂ ln f / ∂θ (n_θ x n_s) of a unit-gain section f at ``s`` for the parameters θ of :class:`Layout`."""
+    w, z = section.omega_b, section.zeta_b
+    den = s * s + 2.0 * z * w * s + w * w
+    frac = (z - ZETA_B_RANGE[0]) / (ZETA_B_RANGE[1] - ZETA_B_RANGE[0])
+    rows = [
+        1.0 - w * (2.0 * z * s + 2.0 * w) / den,
+        (1.0 / z - 2.0 * w * s / den) * (ZETA_B_RANGE[1] - ZETA_B_RANGE[0]) * frac * (1.0 - frac),
+    ]
+    rows += [a / (s + a) for a in section.a]
+    rows += [-b / (s + b) for b in section.b]
+    return np.array(rows)
