@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from ..plotting import NOTE_BOX, save_figure
+from ..plotting import save_figure
 
 
 def _axes(title: str, ylabel: str):
@@ -99,6 +99,7 @@ def plot_mimo_flight(t: np.ndarray, series: dict, out: Path, *, fcs, signals) ->
     the FCS (fig18_signals), and every surface's position and rate with its own limits, shaded where its command moved
     at the rate limit or sat at the position limit (fig19_20_surfaces)."""
     from ..sim.closedloop import LIMIT_TOLERANCE
+    from ..sim.figures import plot_against_limit
 
     n_e = len(signals)
     fig = Figure(figsize=(10, 2.6 * n_e + 0.6))
@@ -130,22 +131,7 @@ def plot_mimo_flight(t: np.ndarray, series: dict, out: Path, *, fcs, signals) ->
             )
         ):
             ax = axes[i, col]
-            ax.plot(t, np.degrees(values), lw=0.7)
-            if np.max(np.abs(values)) > 0.5 * limit:
-                for sign in (1, -1):
-                    ax.axhline(sign * math.degrees(limit), color="k", ls=":", lw=0.8, label=f"{what} limit" if sign == 1 else None)
-            else:
-                ax.text(
-                    0.01,
-                    0.05,
-                    f"{what} limit ±{math.degrees(limit):.3g} {unit} (off this scale)",
-                    transform=ax.transAxes,
-                    fontsize=7,
-                    bbox=NOTE_BOX,
-                )
-            for active, color, label in ((rate_active, "tab:red", "rate limit active"), (saturated, "tab:orange", "saturation active")):
-                if np.any(active):
-                    ax.fill_between(t, 0, 1, where=active, transform=ax.get_xaxis_transform(), color=color, alpha=0.2, lw=0, label=label)
+            plot_against_limit(ax, t, np.degrees(values), math.degrees(limit), what, unit, rate_active, saturated)
             ax.set_ylabel(f"{name}\n{what} ({unit})", fontsize=8)
             ax.grid(True, lw=0.3)
             if ax.get_legend_handles_labels()[0]:

@@ -42,6 +42,21 @@ def _shade(ax, t: np.ndarray, active: np.ndarray, color: str, label: str) -> Non
         ax.axvspan(a, b, color=color, alpha=0.18, lw=0, label=label if i == 0 else None)
 
 
+def plot_against_limit(ax, t: np.ndarray, values: np.ndarray, limit: float, what: str, unit: str, rate_active, saturated) -> None:
+    """One surface's ``what`` (position or rate, in ``unit``) against time with its ± ``limit``: the limit lines
+    where they are in view (:data:`LIMIT_IN_VIEW`), else a note naming the limit; the intervals where the rate limit
+    and the saturation acted shaded."""
+    ax.plot(t, values, lw=0.7, color="tab:blue")
+    peak = float(np.max(np.abs(values))) or 1.0
+    if limit <= LIMIT_IN_VIEW * peak:
+        for sign in (1, -1):
+            ax.axhline(sign * limit, color="k", ls=":", lw=0.8, label=f"{what} limit" if sign == 1 else None)
+    else:
+        ax.text(0.01, 0.05, f"{what} limit ±{limit:.3g} {unit} (off this scale)", transform=ax.transAxes, fontsize=7, bbox=NOTE_BOX)
+    _shade(ax, t, rate_active, "tab:red", "rate limit active")
+    _shade(ax, t, saturated, "tab:orange", "saturation active")
+
+
 def plot_simulation(result: SimulationResult, sensors, out: Path) -> dict[str, str]:
     """Figs. 13-15 of ``result`` as fig13.png, fig14.png, fig15.png in ``out``."""
     t, rate, sat = result.t, result.rate_limit_active(), result.saturation_active()
@@ -126,15 +141,7 @@ def plot_surfaces(result: SimulationResult, out: Path, name: str = "fig14_15_sur
             )
         ):
             ax = axes[i, col]
-            ax.plot(t, values, lw=0.7, color="tab:blue")
-            peak = float(np.max(np.abs(values))) or 1.0
-            if limit <= LIMIT_IN_VIEW * peak:
-                for sign in (1, -1):
-                    ax.axhline(sign * limit, color="k", ls=":", lw=0.8, label=f"{what} limit" if sign == 1 else None)
-            else:
-                ax.text(0.01, 0.05, f"{what} limit ±{limit:.3g} {unit} (off this scale)", transform=ax.transAxes, fontsize=7, bbox=NOTE_BOX)
-            _shade(ax, t, cmd_rate[:, i], "tab:red", "rate limit active")
-            _shade(ax, t, sat[:, i], "tab:orange", "saturation active")
+            plot_against_limit(ax, t, values, limit, what, unit, cmd_rate[:, i], sat[:, i])
             if result.engage_time is not None:
                 ax.axvline(result.engage_time, color="k", ls="--", lw=0.8, label="engage")
             ax.set_ylabel(f"{surface}\n{what} ({unit})", fontsize=8)
