@@ -130,12 +130,7 @@ def plot_mimo_flight(t: np.ndarray, series: dict, out: Path, *, fcs, signals) ->
                 (series["rate_closed"][:, i], rate_limit, "rate", "deg/s"),
             )
         ):
-            ax = axes[i, col]
-            plot_against_limit(ax, t, np.degrees(values), math.degrees(limit), what, unit, rate_active, saturated)
-            ax.set_ylabel(f"{name}\n{what} ({unit})", fontsize=8)
-            ax.grid(True, lw=0.3)
-            if ax.get_legend_handles_labels()[0]:
-                ax.legend(fontsize=6, loc="upper right")
+            plot_against_limit(axes[i, col], t, np.degrees(values), math.degrees(limit), what, unit, rate_active, saturated, surface=name)
     axes[0, 0].set_title("Surface position in the FOM, FCS active (actuator output)")
     axes[0, 1].set_title("Surface rate in the FOM, FCS active")
     for col in range(2):

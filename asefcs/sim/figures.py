@@ -42,10 +42,12 @@ def _shade(ax, t: np.ndarray, active: np.ndarray, color: str, label: str) -> Non
         ax.axvspan(a, b, color=color, alpha=0.18, lw=0, label=label if i == 0 else None)
 
 
-def plot_against_limit(ax, t: np.ndarray, values: np.ndarray, limit: float, what: str, unit: str, rate_active, saturated) -> None:
-    """One surface's ``what`` (position or rate, in ``unit``) against time with its ± ``limit``: the limit lines
+def plot_against_limit(
+    ax, t: np.ndarray, values: np.ndarray, limit: float, what: str, unit: str, rate_active, saturated, *, surface: str, engage=None
+) -> None:
+    """``surface``'s ``what`` (position or rate, in ``unit``) against time with its ± ``limit``: the limit lines
     where they are in view (:data:`LIMIT_IN_VIEW`), else a note naming the limit; the intervals where the rate limit
-    and the saturation acted shaded."""
+    and the saturation acted shaded; the engage time (s) marked where given."""
     ax.plot(t, values, lw=0.7, color="tab:blue")
     peak = float(np.max(np.abs(values))) or 1.0
     if limit <= LIMIT_IN_VIEW * peak:
@@ -55,6 +57,12 @@ def plot_against_limit(ax, t: np.ndarray, values: np.ndarray, limit: float, what
         ax.text(0.01, 0.05, f"{what} limit ±{limit:.3g} {unit} (off this scale)", transform=ax.transAxes, fontsize=7, bbox=NOTE_BOX)
     _shade(ax, t, rate_active, "tab:red", "rate limit active")
     _shade(ax, t, saturated, "tab:orange", "saturation active")
+    if engage is not None:
+        ax.axvline(engage, color="k", ls="--", lw=0.8, label="engage")
+    ax.set_ylabel(f"{surface}\n{what} ({unit})", fontsize=8)
+    ax.grid(True, lw=0.3)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=6, loc="upper right")
 
 
 def plot_simulation(result: SimulationResult, sensors, out: Path) -> dict[str, str]:
@@ -141,13 +149,7 @@ def plot_surfaces(result: SimulationResult, out: Path, name: str = "fig14_15_sur
             )
         ):
             ax = axes[i, col]
-            plot_against_limit(ax, t, values, limit, what, unit, cmd_rate[:, i], sat[:, i])
-            if result.engage_time is not None:
-                ax.axvline(result.engage_time, color="k", ls="--", lw=0.8, label="engage")
-            ax.set_ylabel(f"{surface}\n{what} ({unit})", fontsize=8)
-            ax.grid(True, lw=0.3)
-            if ax.get_legend_handles_labels()[0]:
-                ax.legend(fontsize=6, loc="upper right")
+            plot_against_limit(ax, t, values, limit, what, unit, cmd_rate[:, i], sat[:, i], surface=surface, engage=result.engage_time)
     axes[0, 0].set_title("Fig. 14 per surface: position (actuator output)")
     axes[0, 1].set_title("Fig. 15 per surface: rate")
     for col in range(2):
