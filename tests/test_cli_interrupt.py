@@ -24,8 +24,16 @@ def _cpu_seconds(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
+def _default_sigint() -> None:
+    """In the child: SIGINT's default action, whatever the test runner inherited (a job started in the background by
+    a non-interactive shell ignores SIGINT, and so, rightly, does a Python started from it)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _start(*args: str) -> subprocess.Popen:
-    return subprocess.Popen([sys.executable, "-m", "asefcs", *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    return subprocess.Popen(
+        [sys.executable, "-m", "asefcs", *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=_default_sigint
+    )
 
 
 def _interrupt_when(process: subprocess.Popen, cpu_s: float, timeout: float = 300.0) -> None:

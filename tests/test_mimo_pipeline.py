@@ -181,6 +181,19 @@ def test_report_sets_siso_and_mimo_side_by_side(side_by_side):
     assert set(mimo["rom_per_surface"]) == {"ail_left", "ail_right"}
 
 
+@pytest.mark.slow
+def test_report_of_a_design_whose_closed_loop_is_unstable_says_so(side_by_side):
+    """An unstable closed loop has disk margin 0 and no frequency where it is least (None in the summary): the report
+    said nothing and the run ended in a TypeError after every stage had run."""
+    from asefcs.report.html import render_html
+
+    summary = json.loads(json.dumps(side_by_side[2]))
+    for point in summary["results"]["mimo_design"]["points"]:
+        point["disk_margin"].update(alpha=0.0, frequency_hz=None)
+        point["closed_loop_stable"] = False
+    assert "0.000 (the closed loop is unstable)" in render_html(summary)
+
+
 def test_target_mode_of_a_mimo_design_is_the_nearest_design_points():
     design = {
         "points": [

@@ -99,7 +99,7 @@ def design_section(r: dict) -> list[dict]:
                 f"{q['worst_loss']:.2g} (mode {q['worst_loss_mode']}) / {q['worst_loss_allowed']:.2g}",
                 min(gms) if gms else None,
                 min(pms) if pms else None,
-                f"{p['disk_margin']['alpha']:.3f} ({p['disk_margin']['frequency_hz']:.2f} Hz)",
+                _disk_margin(p["disk_margin"]),
                 p["closed_loop_stable"],
                 q["met"],
             )
@@ -142,6 +142,12 @@ def design_section(r: dict) -> list[dict]:
         )
     )
     return blocks
+
+
+def _disk_margin(disk: dict) -> str:
+    """α and the frequency where it is least; an unstable closed loop has α 0 and no such frequency."""
+    where = " (the closed loop is unstable)" if disk["frequency_hz"] is None else f" ({disk['frequency_hz']:.2f} Hz)"
+    return f"{disk['alpha']:.3f}{where}"
 
 
 def survey_section(r: dict) -> list[dict]:
