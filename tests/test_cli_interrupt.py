@@ -98,3 +98,20 @@ def test_sigint_while_the_kernel_is_busy_is_130_when_the_call_returns(tmp_path):
     # The static equilibrium of the 4,000-panel lattice is one kernel call of about 3.4 s CPU beyond the small one (faer LU).
     _interrupt_when(process, baseline + 1.0)
     assert _one_line_130(process, "asefcs static") == "", "the interrupt stopped the run before it printed its result"
+
+
+def test_an_interrupt_dropped_in_a_finalizer_is_delivered_again():
+    """SIGINT that lands in a weakref callback or ``__del__`` raises there, and Python drops the exception after
+    printing it (seen once in CI: the FOM run went on to exit 0). The CLI's unraisable hook silences it and sends
+    SIGINT again, which lands in the program."""
+    from types import SimpleNamespace
+
+    from asefcs.cli import _Interrupts
+
+    with _Interrupts() as interrupts:
+        sys.unraisablehook(SimpleNamespace(exc_value=KeyboardInterrupt(), exc_type=KeyboardInterrupt))
+        with pytest.raises(KeyboardInterrupt):
+            deadline = time.monotonic() + 5.0
+            while time.monotonic() < deadline:
+                time.sleep(0.01)
+        assert interrupts.seen

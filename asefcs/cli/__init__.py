@@ -15,8 +15,10 @@ import argparse
 import contextlib
 import importlib
 import math
+import os
 import signal
 import sys
+import threading
 from collections.abc import Callable, Iterator
 
 #: Sub-command modules, in the order of the data flow.
@@ -85,7 +87,45 @@ def sigint_held() -> Iterator[None]:
         signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
 
 
+class _Interrupts:
+    """SIGINT as KeyboardInterrupt, wherever it lands. Python drops an exception raised in a finalizer (a weakref
+    callback, ``__del__``) after printing it: an interrupt that arrives there would be lost, and the command would run
+    on to exit 0 with a traceback on stderr. The handler records each interrupt; the unraisable hook silences a
+    dropped KeyboardInterrupt and delivers SIGINT again from a thread, so that it lands in the program; and a command
+    that returns after an interrupt all the same ends with 130. An inherited SIG_IGN (a background job) is kept."""
+
+    def __init__(self):
+        self.seen = False
+        self._previous = None
+
+    def __enter__(self) -> _Interrupts:
+        if signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:
+            self._previous = signal.signal(signal.SIGINT, self._handle)
+            self._hook, sys.unraisablehook = sys.unraisablehook, self._unraisable
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self._previous is not None:
+            signal.signal(signal.SIGINT, self._previous)
+            sys.unraisablehook = self._hook
+
+    def _handle(self, signum, frame) -> None:
+        self.seen = True
+        raise KeyboardInterrupt
+
+    def _unraisable(self, unraisable) -> None:
+        if isinstance(unraisable.exc_value, KeyboardInterrupt):
+            threading.Timer(0.01, os.kill, (os.getpid(), signal.SIGINT)).start()
+            return
+        self._hook(unraisable)
+
+
 def main(argv: list[str] | None = None) -> int:
+    with _Interrupts() as interrupts:
+        return _main(argv, interrupts)
+
+
+def _main(argv: list[str] | None, interrupts: _Interrupts) -> int:
     command = "asefcs"
     try:
         with sigint_held():
@@ -97,7 +137,10 @@ def main(argv: list[str] | None = None) -> int:
         command = f"asefcs {args.command}"
         try:
             with use_limits(**{name: getattr(args, name) for name in LIMIT_OPTIONS}):
-                return int(args.run(args) or 0)
+                status = int(args.run(args) or 0)
+            if interrupts.seen:
+                raise KeyboardInterrupt
+            return status
         except (UserError, KernelError, BuildError) as error:
             print(f"{command}: error: {error}", file=sys.stderr)
             return 2
