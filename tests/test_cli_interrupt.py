@@ -108,10 +108,15 @@ def test_an_interrupt_dropped_in_a_finalizer_is_delivered_again():
 
     from asefcs.cli import _Interrupts
 
-    with _Interrupts() as interrupts:
-        sys.unraisablehook(SimpleNamespace(exc_value=KeyboardInterrupt(), exc_type=KeyboardInterrupt))
-        with pytest.raises(KeyboardInterrupt):
-            deadline = time.monotonic() + 5.0
-            while time.monotonic() < deadline:
-                time.sleep(0.01)
-        assert interrupts.seen
+    # SIGINT's default action, whatever the test runner inherited (an inherited SIG_IGN is kept by the CLI).
+    inherited = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        with _Interrupts() as interrupts:
+            sys.unraisablehook(SimpleNamespace(exc_value=KeyboardInterrupt(), exc_type=KeyboardInterrupt))
+            with pytest.raises(KeyboardInterrupt):
+                deadline = time.monotonic() + 5.0
+                while time.monotonic() < deadline:
+                    time.sleep(0.01)
+            assert interrupts.seen
+    finally:
+        signal.signal(signal.SIGINT, inherited)
